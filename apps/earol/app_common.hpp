@@ -1,0 +1,46 @@
+#pragma once
+/// \file
+/// Shared plumbing of the `earol` subcommands: registration, JSON output, progress lines.
+/// Algorithms never live here; each subcommand only wires libraries together.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace earol::app {
+
+/// Exit codes of every subcommand.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure = 1,   ///< the work ran but did not succeed (e.g. a mission failed)
+  kExitBadInput = 2,  ///< bad arguments, unreadable or malformed input
+};
+
+/// What the selected subcommand does once the command line has been parsed.
+struct CommandRunner {
+  std::function<int()> run;
+};
+
+/// Write one JSON object to `path` (pretty-printed); throws earol::Error when it cannot.
+void write_json(const std::string& path, const nlohmann::json& value);
+
+/// A one-line progress indicator on stderr, redrawn in place when stderr is a terminal.
+class Progress {
+ public:
+  explicit Progress(std::string label);
+  ~Progress();
+  void update(double fraction, const std::string& detail = "");
+  void done(const std::string& detail = "");
+
+ private:
+  std::string label_;
+  bool tty_ = false;
+  int last_percent_ = -1;
+  bool finished_ = false;
+};
+
+/// Registration functions, one per subcommand file (cmd_*.cpp).
+void add_config_command(CLI::App& app, CommandRunner& runner);
+
+}  // namespace earol::app

@@ -1,0 +1,1 @@
+earol_add_benchmark(core SOURCES bench_core.cpp LIBS earol::core)

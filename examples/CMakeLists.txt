@@ -1,0 +1,3 @@
+add_executable(example_trajectory trajectory_walkthrough.cpp)
+earol_target_defaults(example_trajectory)
+target_link_libraries(example_trajectory PRIVATE earol::core)

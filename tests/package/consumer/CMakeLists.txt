@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(earol_consumer CXX)
+find_package(earol 0.1 REQUIRED COMPONENTS core io)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE earol::core earol::io)
