@@ -16,3 +16,10 @@ endif()
 if(EAROL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# PCL without VTK (DEBIAN-NOTES): a 2 s configure and no VTK/Qt/MPI in the build. Call from
+# the folder that needs it; sets PCL_FOUND, PCL_INCLUDE_DIRS, PCL_LIBRARIES.
+macro(earol_find_pcl)
+  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+  find_package(PCL 1.10 QUIET COMPONENTS common io filters sample_consensus segmentation kdtree search)
+endmacro()

@@ -114,3 +114,14 @@ function(earol_install_package)
   install(FILES ${PROJECT_BINARY_DIR}/earolConfig.cmake ${PROJECT_BINARY_DIR}/earolConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/earol)
 endfunction()
+
+# earol_add_tests_from_glob(<module> LIBS ...): one gtest executable per tests/<module>/test_*.cpp.
+function(earol_add_tests_from_glob module)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+  foreach(src IN LISTS sources)
+    get_filename_component(stem ${src} NAME_WE)
+    string(REGEX REPLACE "^test_" "" unit ${stem})
+    earol_add_test(test_${module}_${unit} MODULE ${module} SOURCES ${src} LIBS ${ARG_LIBS})
+  endforeach()
+endfunction()

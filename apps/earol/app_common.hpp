@@ -40,7 +40,4 @@ class Progress {
   bool finished_ = false;
 };
 
-/// Registration functions, one per subcommand file (cmd_*.cpp).
-void add_config_command(CLI::App& app, CommandRunner& runner);
-
 }  // namespace earol::app

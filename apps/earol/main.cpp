@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "app_common.hpp"
+#include "earol_commands.inc"
 #include "earol/core/error.hpp"
 #include "earol/core/version.hpp"
 
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("earol ") + earol::kVersion);
   app.require_subcommand(1);
   CommandRunner runner;
-  add_config_command(app, runner);
+  add_all_commands(app, runner);
 
   try {
     app.parse(argc, argv);
