@@ -2,6 +2,7 @@
 /// \file
 /// Convenience header: all of earol::core.
 
+#include "earol/core/control_command.hpp"
 #include "earol/core/distance_field.hpp"
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
