@@ -9,6 +9,15 @@
 
 namespace earol::app {
 
+CLI::App* subcommand_group(CLI::App& app, const std::string& name, const std::string& description) {
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (sub->get_name() == name) return sub;
+  }
+  CLI::App* group = app.add_subcommand(name, description);
+  group->require_subcommand(1);
+  return group;
+}
+
 void write_json(const std::string& path, const nlohmann::json& value) {
   std::ofstream out(path);
   if (!out) throw Error("cannot write JSON to '" + path + "'");

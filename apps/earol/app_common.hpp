@@ -22,6 +22,10 @@ struct CommandRunner {
   std::function<int()> run;
 };
 
+/// The shared parent of grouped subcommands (`earol bench <x>`): created on first use, so
+/// each cmd_bench_<x>.cpp adds its own child without knowing the others.
+CLI::App* subcommand_group(CLI::App& app, const std::string& name, const std::string& description);
+
 /// Write one JSON object to `path` (pretty-printed); throws earol::Error when it cannot.
 void write_json(const std::string& path, const nlohmann::json& value);
 
