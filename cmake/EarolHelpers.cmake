@@ -34,6 +34,8 @@ function(earol_add_library module)
     else()
       add_library(${target} STATIC ${ARG_SOURCES})
     endif()
+    # Installed libraries find their earol siblings next to themselves (transitive deps).
+    set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN")
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON
                                                VERSION ${PROJECT_VERSION}
                                                SOVERSION ${PROJECT_VERSION_MAJOR})

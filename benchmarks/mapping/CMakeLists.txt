@@ -1,4 +1,10 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 if(sources)
   earol_add_benchmark(mapping SOURCES ${sources} LIBS earol::mapping)
+  # PCL is the reference some kernels are compared with (kd-tree, voxel grid).
+  earol_find_pcl()
+  if(PCL_FOUND)
+    target_include_directories(bench_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(bench_mapping PRIVATE ${PCL_LIBRARIES})
+  endif()
 endif()

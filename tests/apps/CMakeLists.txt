@@ -16,3 +16,6 @@ earol_cli_test(apps_config_unknown_key 2 "platform.wheel_base" config check ${CM
 earol_cli_test(apps_config_negative_mass 2 "platform.mass_kg" config check ${CMAKE_CURRENT_BINARY_DIR}/negative_mass.yaml)
 earol_cli_test(apps_config_missing_file 2 "cannot open" config check /nonexistent.yaml)
 earol_cli_test(apps_unknown_subcommand 2 "" no-such-command)
+# A short closed-loop flight (LIO in the loop) writes the outputs of the contract.
+add_test(NAME apps_sim_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/sim_smoke)
+set_tests_properties(apps_sim_smoke PROPERTIES LABELS apps TIMEOUT 600)

@@ -1,1 +1,13 @@
 earol_add_test(test_io_yaml_config MODULE io SOURCES test_yaml_config.cpp LIBS earol::io)
+earol_add_test(test_io_tum MODULE io SOURCES test_tum.cpp LIBS earol::io)
+earol_add_test(test_io_trajectory_eval MODULE io SOURCES test_trajectory_eval.cpp LIBS earol::io)
+earol_find_pcl()
+if(PCL_FOUND)
+  earol_add_test(test_io_pcd MODULE io SOURCES test_pcd.cpp LIBS earol::io ${PCL_LIBRARIES})
+  target_include_directories(test_io_pcd SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(test_io_pcd PRIVATE ${PCL_DEFINITIONS})
+endif()
+if(TARGET earol_deps::rosbag)
+  # The test writes driver layouts with Debian's sensor_msgs as an independent encoder.
+  earol_add_test(test_io_rosbag MODULE io SOURCES test_rosbag.cpp LIBS earol::io earol_deps::rosbag)
+endif()

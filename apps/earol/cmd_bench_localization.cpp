@@ -1,0 +1,181 @@
+// `earol bench localization --world NAME --mount tilted|upright --mode earol|baseline --seed N
+//  [--crop-above-m X] [--out DIR] --json F`: record a flight in memory with the simulator, run
+// the odometry over it and evaluate against ground truth (io's trajectory_eval).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "app_common.hpp"
+#include "earol/core/error.hpp"
+#include "earol/io/lio_yaml.hpp"
+#include "earol/io/rosbag.hpp"
+#include "earol/io/trajectory_eval.hpp"
+#include "earol/io/tum.hpp"
+#include "earol/lio/odometry.hpp"
+#include "earol/lio/run_recorder.hpp"
+#include "earol/sim/recording.hpp"
+
+namespace earol::app {
+
+// Defined in cmd_lio.cpp (same executable).
+lio::Config lio_config_for(const VehicleConfig& vehicle, const std::string& mode);
+nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& rec);
+void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
+                       const lio::RunRecorder& rec);
+
+namespace {
+
+/// Switches one of the paper's additions off (the ablation rows of issue 5).
+void disable_part(lio::Config& c, const std::string& part) {
+  if (part == "tilt") {
+    c.tilt_calibration = false;
+    c.tilt_online_refine = false;
+  } else if (part == "bezier") {
+    c.bezier_deskew = false;
+  } else if (part == "mahalanobis") {
+    c.mahalanobis_residuals = false;
+  } else if (part == "degeneracy") {
+    c.degeneracy_damping = false;
+  } else if (part == "adaptive_voxel") {
+    c.adaptive_voxel = false;
+  } else if (part == "dual_layer") {
+    c.dual_layer_map = false;
+  } else {
+    throw Error("--disable: unknown part '" + part +
+                "' (tilt, bezier, mahalanobis, degeneracy, adaptive_voxel, dual_layer)");
+  }
+}
+
+}  // namespace
+
+void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
+  CLI::App* bench = subcommand_group(app, "bench", "Benchmarks and experiments");
+  CLI::App* cmd = bench->add_subcommand(
+      "localization", "Record a simulated flight, run the LIO and evaluate it against ground truth");
+  struct Options {
+    std::string world = "maze", mount = "tilted", mode = "earol", out, json, disable, config;
+    std::uint64_t seed = 1;
+    double crop_above_m = std::numeric_limits<double>::quiet_NaN();
+    double duration_s = 0.0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--world", o->world, "built-in world (maze, outdoor, open_field)");
+  cmd->add_option("--mount", o->mount, "LiDAR mount")->check(CLI::IsMember({"tilted", "upright"}));
+  cmd->add_option("--mode", o->mode, "earol (all additions) or baseline (FAST-LIO2-equivalent)")
+      ->check(CLI::IsMember({"earol", "baseline"}));
+  cmd->add_option("--seed", o->seed, "seed of noise, biases, scan pattern and path perturbation");
+  cmd->add_option("--crop-above-m", o->crop_above_m,
+                  "remove returns above this height (default: the world's; 0 = off)");
+  cmd->add_option("--disable", o->disable,
+                  "comma list of additions to switch off (tilt, bezier, mahalanobis, degeneracy, "
+                  "adaptive_voxel, dual_layer): ablation");
+  cmd->add_option("--config", o->config, "LIO YAML applied on top of the mode (config/lio/*.yaml)");
+  cmd->add_option("--duration-s", o->duration_s, "stop the recording after this long (0 = whole path)");
+  cmd->add_option("--out", o->out, "also write the bag, both TUM files and the map here");
+  cmd->add_option("--json", o->json, "result JSON")->required();
+  cmd->callback([&runner, o] {
+    runner.run = [o] {
+      const sim::World world = sim::World::builtin(o->world);
+      const sim::FlightPath path = sim::FlightPath::builtin(o->world, o->seed);
+      VehicleConfig vehicle;
+      vehicle.lidar.mount = lidar_mount_from_string(o->mount);
+      sim::RecordConfig rcfg;
+      rcfg.seed = o->seed;
+      rcfg.crop_above_m = o->crop_above_m;
+      rcfg.max_duration_s = o->duration_s;
+      Progress rec_progress("record");
+      rcfg.progress = [&](double f) { rec_progress.update(f); };
+      const sim::Recording recording = sim::record_flight(world, path, vehicle, rcfg);
+      rec_progress.done(std::to_string(recording.scans.size()) + " scans");
+
+      lio::Config config = lio_config_for(recording.vehicle, o->mode);
+      if (!o->config.empty()) {
+        io::LioRunConfig rc;
+        rc.lio = config;
+        config = io::load_lio_config(o->config, rc).lio;
+      }
+      if (!o->disable.empty()) {
+        std::stringstream parts(o->disable);
+        std::string part;
+        while (std::getline(parts, part, ',')) disable_part(config, part);
+      }
+      lio::Odometry odom(config);
+      lio::RunRecorder rec;
+      rec.attach(odom);
+      // A driver publishes a scan after its last point: interleave by scan end time.
+      Progress progress("lio");
+      std::size_t next_scan = 0;
+      const std::size_t n_imu = recording.imu.size();
+      for (std::size_t i = 0; i < n_imu; ++i) {
+        const ImuSample& s = recording.imu[i];
+        while (next_scan < recording.scans.size() &&
+               recording.scans[next_scan].end_stamp_s() <= s.stamp_s) {
+          odom.push_scan(recording.scans[next_scan++]);
+        }
+        odom.push_imu(s);
+        if (i % 200 == 0) progress.update(static_cast<double>(i) / n_imu);
+      }
+      progress.done(std::to_string(odom.stats().scans_processed) + " scans");
+
+      std::vector<io::TumPose> est, ref;
+      for (const lio::StampedBodyPose& p : rec.trajectory()) est.push_back({p.stamp_s, p.T_world_body});
+      for (const sim::GroundTruthPose& g : recording.ground_truth) ref.push_back({g.stamp_s, g.T_world_body});
+      EAROL_CHECK(est.size() >= 2, "the odometry produced " << est.size()
+                                                            << " poses: nothing to evaluate");
+      const io::EvalResult ev = io::evaluate_trajectory(est, ref);
+
+      nlohmann::json j = lio_stats_json(odom, rec);
+      j["world"] = o->world;
+      j["mount"] = o->mount;
+      j["mode"] = o->mode;
+      j["seed"] = o->seed;
+      j["disabled"] = o->disable;
+      j["matched_poses"] = ev.matched_poses;
+      j["ate_rmse_m"] = ev.ate_rmse_m;
+      j["ate_max_m"] = ev.ate_max_m;
+      j["ate_mean_m"] = ev.ate_mean_m;
+      j["z_drift_max_m"] = ev.z_drift_max_m;
+      j["rpe_trans_pct"] = ev.rpe_trans_pct;
+      j["rpe_rot_deg_per_m"] = ev.rpe_rot_deg_per_m;
+      j["rpe_segments"] = ev.rpe_segments;
+      j["ref_length_m"] = ev.ref_length_m;
+      j["duration_s"] = ev.duration_s;
+      double points = 0.0;
+      for (const LidarScan& s : recording.scans) points += static_cast<double>(s.points.size());
+      j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();
+
+      if (!o->out.empty()) {
+        std::filesystem::create_directories(o->out);
+        write_lio_outputs(o->out, odom, rec);
+        io::write_tum(o->out + "/ground_truth.tum", ref);
+        if (io::bag_support_available()) {
+          io::BagWriter bag(o->out + "/recording.bag");
+          std::size_t k = 0;
+          for (const ImuSample& s : recording.imu) {
+            while (k < recording.scans.size() && recording.scans[k].stamp_s <= s.stamp_s) {
+              bag.write_livox("/livox/lidar", recording.scans[k++]);
+            }
+            bag.write_imu("/livox/imu", s, recording.vehicle.imu.acc_in_g);
+          }
+          for (const sim::GroundTruthPose& g : recording.ground_truth) {
+            bag.write_pose("/ground_truth", g.stamp_s, g.T_world_body);
+          }
+          bag.close();
+        }
+      }
+      write_json(o->json, j);
+      std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, rpe %.2f %%, "
+                  "%.2f ms/scan median, %d degenerate scans\n",
+                  o->world.c_str(), o->mount.c_str(), o->mode.c_str(),
+                  static_cast<unsigned long long>(o->seed), ev.ate_rmse_m, ev.z_drift_max_m,
+                  ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace earol::app

@@ -1,0 +1,180 @@
+// `earol record`: fly a path through a world with the simulated MID360 and IMU and write a
+// ROS 1 bag (/livox/imu, /livox/lidar, /ground_truth) plus X.gt.tum (DESIGN.md contract).
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
+
+#include "app_common.hpp"
+#include "earol/core/error.hpp"
+#include "earol/io/rosbag.hpp"
+#include "earol/io/tum.hpp"
+#include "earol/io/vehicle_config.hpp"
+#include "earol/io/world_yaml.hpp"
+#include "earol/sim/flight_path.hpp"
+#include "earol/sim/recording.hpp"
+
+namespace earol::app {
+
+namespace {
+
+struct RecordOptions {
+  std::string world = "maze";
+  std::string path;
+  std::string mount = "tilted";
+  std::string config;
+  std::string out;
+  std::string json;
+  std::uint64_t seed = 0;
+  double rest_s = 2.0;
+  double crop_above_m = std::numeric_limits<double>::quiet_NaN();
+  double duration_s = 0.0;
+};
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string gt_path_for(const std::string& bag) {
+  const std::string stem = ends_with(bag, ".bag") ? bag.substr(0, bag.size() - 4) : bag;
+  return stem + ".gt.tum";
+}
+
+sim::FlightPath make_path(const RecordOptions& o, const io::LoadedWorld& loaded) {
+  const sim::World& world = loaded.world;
+  sim::FlightPathConfig cfg;
+  const Eigen::Vector3d start = world.info().start_p_world;
+  cfg.ground_height_m = world.ground().enabled ? world.ground().height_at(start.x(), start.y()) : start.z();
+  if (o.path.empty()) {
+    if (loaded.builtin) return sim::FlightPath::builtin(world.info().name, o.seed, cfg);
+    if (!loaded.path_waypoints.empty()) {
+      cfg.cruise_speed_mps = loaded.path_speed_mps;
+      return sim::FlightPath::from_waypoints(loaded.path_waypoints, cfg);
+    }
+    throw Error("world '" + o.world + "' has no built-in flight path: pass --path NAME|FILE.tum "
+                "or add `path: {waypoints: [...]}` to the world file");
+  }
+  if (ends_with(o.path, ".tum") || ends_with(o.path, ".txt")) {
+    const std::vector<io::TumPose> tum = io::read_tum(o.path);
+    std::vector<sim::StampedPose> poses;
+    poses.reserve(tum.size());
+    for (const io::TumPose& p : tum) poses.push_back(sim::StampedPose{p.stamp_s, p.T});
+    try {
+      return sim::FlightPath::from_poses(poses, Eigen::Vector3d(start.x(), start.y(), cfg.ground_height_m), cfg);
+    } catch (const Error& e) {
+      throw Error(o.path + ": " + e.what());
+    }
+  }
+  return sim::FlightPath::builtin(o.path, o.seed, cfg);
+}
+
+int run_record(const RecordOptions& o) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  const std::clock_t cpu_begin = std::clock();
+  EAROL_CHECK(!o.out.empty(), "--out is required");
+  VehicleConfig vehicle = o.config.empty() ? VehicleConfig{} : io::load_vehicle_config(o.config);
+  vehicle.lidar.mount = lidar_mount_from_string(o.mount);
+  vehicle.validate();
+  const io::LoadedWorld loaded = io::load_world(o.world);
+  const sim::FlightPath path = make_path(o, loaded);
+
+  sim::RecordConfig rc;
+  rc.seed = o.seed;
+  rc.rest_s = o.rest_s;
+  rc.crop_above_m = o.crop_above_m;
+  rc.max_duration_s = o.duration_s;
+  Progress progress("record " + loaded.world.info().name);
+  rc.progress = [&progress](double f) { progress.update(0.9 * f, "simulating"); };
+  rc.validate();
+  const sim::Recording rec = sim::record_flight(loaded.world, path, vehicle, rc);
+
+  progress.update(0.9, "writing bag");
+  std::size_t points = 0;
+  {
+    io::BagWriter bag(o.out);
+    // Interleave by time as a recorder would have received them (a LiDAR frame completes at
+    // its end; the bag's message time is the header stamp, the frame's start).
+    std::size_t i = 0, j = 0, k = 0;
+    while (i < rec.imu.size() || j < rec.scans.size() || k < rec.ground_truth.size()) {
+      const double ti = i < rec.imu.size() ? rec.imu[i].stamp_s : 1e300;
+      const double tj = j < rec.scans.size() ? rec.scans[j].stamp_s : 1e300;
+      const double tk = k < rec.ground_truth.size() ? rec.ground_truth[k].stamp_s : 1e300;
+      if (ti <= tj && ti <= tk) {
+        bag.write_imu("/livox/imu", rec.imu[i++], vehicle.imu.acc_in_g);
+      } else if (tj <= tk) {
+        points += rec.scans[j].points.size();
+        bag.write_livox("/livox/lidar", rec.scans[j++]);
+      } else {
+        const sim::GroundTruthPose& g = rec.ground_truth[k++];
+        bag.write_pose("/ground_truth", g.stamp_s, g.T_world_body);
+      }
+    }
+    bag.close();
+  }
+  std::vector<io::TumPose> tum;
+  tum.reserve(rec.ground_truth.size());
+  for (const sim::GroundTruthPose& g : rec.ground_truth) tum.push_back(io::TumPose{g.stamp_s, g.T_world_body});
+  const std::string gt = gt_path_for(o.out);
+  io::write_tum(gt, tum);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  const double cpu_s = static_cast<double>(std::clock() - cpu_begin) / CLOCKS_PER_SEC;
+  const double sim_s = rec.imu.empty() ? 0.0 : rec.imu.back().stamp_s - rec.imu.front().stamp_s;
+  progress.done(std::to_string(rec.scans.size()) + " scans");
+  std::printf("%s: %.1f s of %s (%zu IMU samples, %zu scans, %zu points), %s; %.1fx real time\n",
+              o.out.c_str(), sim_s, loaded.world.info().name.c_str(), rec.imu.size(),
+              rec.scans.size(), points, gt.c_str(), wall_s > 0 ? sim_s / wall_s : 0.0);
+  if (!o.json.empty()) {
+    nlohmann::json j;
+    j["bag"] = o.out;
+    j["gt_tum"] = gt;
+    j["world"] = loaded.world.info().name;
+    j["mount"] = o.mount;
+    j["seed"] = o.seed;
+    j["duration_s"] = sim_s;
+    j["rest_s"] = rec.rest_s;
+    j["imu_samples"] = rec.imu.size();
+    j["scans"] = rec.scans.size();
+    j["points"] = points;
+    j["ground_truth_poses"] = rec.ground_truth.size();
+    j["wall_time_s"] = wall_s;
+    j["realtime_factor"] = wall_s > 0 ? sim_s / wall_s : 0.0;
+    j["cpu_time_s"] = cpu_s;
+    j["realtime_factor_cpu"] = cpu_s > 0 ? sim_s / cpu_s : 0.0;
+    j["crop_above_m"] = std::isnan(o.crop_above_m) ? loaded.world.info().crop_above_m : o.crop_above_m;
+    write_json(o.json, j);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_record_command(CLI::App& app, CommandRunner& runner) {
+  auto o = std::make_shared<RecordOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "record", "Fly a simulated MID360 + IMU through a world and write a ROS 1 bag and X.gt.tum");
+  cmd->add_option("--world", o->world, "maze | outdoor | open_field | FILE.yaml | FILE.pcd")
+      ->capture_default_str();
+  cmd->add_option("--path", o->path,
+                  "flight path: a built-in name or a TUM file (default: the world's own path)");
+  cmd->add_option("--mount", o->mount, "LiDAR mount: tilted | upright")
+      ->check(CLI::IsMember({"tilted", "upright"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "drives noise, biases, scan phase and path perturbation")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "output bag (X.bag; ground truth goes to X.gt.tum)")->required();
+  cmd->add_option("--config", o->config, "platform YAML (default: built-in config/platform.yaml values)");
+  cmd->add_option("--rest-s", o->rest_s, "time at rest on level ground before take-off [s]")
+      ->capture_default_str();
+  cmd->add_option("--crop-above-m", o->crop_above_m,
+                  "remove returns above this world z (default: the world's setting; 0 = off)");
+  cmd->add_option("--duration-s", o->duration_s, "stop after this many seconds (0 = whole path)")
+      ->capture_default_str();
+  cmd->add_option("--json", o->json, "write a JSON summary to FILE");
+  cmd->callback([&runner, o] { runner.run = [o] { return run_record(*o); }; });
+}
+
+}  // namespace earol::app

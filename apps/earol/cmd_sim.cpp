@@ -1,0 +1,140 @@
+// `earol sim`: the main job — a closed-loop mission on a built-in world with every module in
+// the loop (flight_stack.cpp), writing trajectories, the map, summary.json and plots.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "app_common.hpp"
+#include "earol/io/pcd.hpp"
+#include "earol/io/tum.hpp"
+#include "earol/io/vehicle_config.hpp"
+#include "flight_stack.hpp"
+
+namespace earol::app {
+
+namespace {
+
+// SIGINT ends the flight early; outputs stay valid. A flag is the one thing a handler may set.
+std::atomic<bool> g_stop_requested{false};
+extern "C" void on_sigint(int) { g_stop_requested.store(true); }
+
+nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s) {
+  nlohmann::json j;
+  j["world"] = cfg.world;
+  j["mission"] = cfg.mission;
+  j["seed"] = cfg.seed;
+  j["controller"] = cfg.controller;
+  j["yaw_mode"] = cfg.yaw_mode;
+  j["estimator"] = cfg.estimator;
+  j["success"] = s.success;
+  j["interrupted"] = s.interrupted;
+  j["end_reason"] = s.end_reason;
+  j["collisions"] = s.collisions;
+  j["min_clearance_m"] = s.min_clearance_m;
+  j["ate_rmse_m"] = s.ate_rmse_m;
+  j["z_drift_max_m"] = s.z_drift_max_m;
+  j["realtime_factor"] = s.realtime_factor;
+  j["sim_time_s"] = s.sim_time_s;
+  j["wall_time_s"] = s.wall_time_s;
+  j["path_length_m"] = s.path_length_m;
+  j["goals_reached"] = s.goals_reached;
+  j["goals_total"] = s.goals_total;
+  j["replans"] = s.replans;
+  j["degenerate_scans"] = s.degenerate_scans;
+  j["final_mode"] = s.final_mode;
+  if (cfg.mission == "track") {
+    j["tracking_cumulative_deg"] = s.tracking_cumulative_deg;
+    j["tracking_max_deg"] = s.tracking_max_deg;
+    j["tracking_visible_pct"] = s.tracking_visible_pct;
+  }
+  nlohmann::json timing = nlohmann::json::object();
+  for (const auto& [name, t] : s.timing) {
+    timing[name] = {{"calls", t.calls},
+                    {"total_ms", t.total_ms},
+                    {"mean_ms", t.calls ? t.total_ms / static_cast<double>(t.calls) : 0.0},
+                    {"max_ms", t.max_ms},
+                    {"share_of_wall_pct", 100.0 * t.total_ms / std::max(1e-9, 1e3 * s.wall_time_s)}};
+  }
+  j["time_per_module"] = timing;
+  nlohmann::json events = nlohmann::json::array();
+  for (const FlightEvent& e : s.events) events.push_back({{"t_s", e.t_s}, {"what", e.what}});
+  j["events"] = events;
+  return j;
+}
+
+void write_series(const std::string& path, const std::vector<double>& t, const std::vector<double>& v,
+                  const char* header) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error("cannot write '" + path + "'");
+  std::fprintf(f, "%s\n", header);
+  for (std::size_t i = 0; i < t.size() && i < v.size(); ++i) std::fprintf(f, "%.3f,%.6f\n", t[i], v[i]);
+  std::fclose(f);
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app, CommandRunner& runner) {
+  CLI::App* cmd = app.add_subcommand("sim", "Closed-loop flight on a built-in world (the main job)");
+  auto cfg = std::make_shared<FlightStackConfig>();
+  auto out = std::make_shared<std::string>();
+  auto platform = std::make_shared<std::string>();
+  auto no_plots = std::make_shared<bool>(false);
+  cmd->add_option("--world", cfg->world, "maze | outdoor | open_field")->capture_default_str();
+  cmd->add_option("--mission", cfg->mission, "explore | track")->capture_default_str();
+  cmd->add_option("--seed", cfg->seed, "drives every random choice of the run")->capture_default_str();
+  cmd->add_option("--out", *out, "output folder")->required();
+  cmd->add_option("--config", *platform, "platform YAML (default: built-in paper platform)");
+  cmd->add_option("--controller", cfg->controller, "nmpc | geometric")->capture_default_str();
+  cmd->add_option("--yaw", cfg->yaw_mode, "perception | differential | face_target")->capture_default_str();
+  cmd->add_option("--estimator", cfg->estimator, "lio | truth (truth: debugging only)")->capture_default_str();
+  cmd->add_option("--speed", cfg->cruise_speed_mps, "planner v_max [m/s]")->capture_default_str();
+  cmd->add_option("--max-time", cfg->max_time_s, "simulated time limit [s]")->capture_default_str();
+  cmd->add_option("--lidar-dropout-at", cfg->lidar_dropout_at_s, "inject a 2 s LiDAR dropout at this time [s]");
+  cmd->add_option("--imu-gap-at", cfg->imu_gap_at_s, "inject a 0.3 s IMU gap at this time [s]");
+  cmd->add_flag("--no-plots", *no_plots, "skip the PNG plots");
+  cmd->callback([&runner, cfg, out, platform, no_plots] {
+    runner.run = [cfg, out, platform, no_plots] {
+      if (!platform->empty()) cfg->vehicle = io::load_vehicle_config(*platform);
+      if (cfg->world == "outdoor" && cfg->cruise_speed_mps == FlightStackConfig{}.cruise_speed_mps) {
+        cfg->cruise_speed_mps = 2.0;  // per-world default: the 60 m site is flown faster
+      }
+      cfg->validate();
+      std::filesystem::create_directories(*out);
+      std::signal(SIGINT, on_sigint);
+      Progress progress("earol sim " + cfg->world + "/" + cfg->mission);
+      FlightLog log;
+      const FlightSummary s = run_flight(*cfg, log,
+                                         [&](double f, const std::string& line) { progress.update(f, line); },
+                                         g_stop_requested);
+      progress.done(s.end_reason);
+      const std::string dir = *out + "/";
+      io::write_tum(dir + "trajectory_estimated.tum", log.estimated);
+      io::write_tum(dir + "trajectory_true.tum", log.ground_truth);
+      if (!log.map_points_world.empty()) io::write_pcd(dir + "map.pcd", log.map_points_world);
+      write_series(dir + "tracking_error.csv", log.tracking_t_s, log.tracking_angle_deg, "t_s,angle_off_center_deg");
+      write_series(dir + "global_entropy.csv", log.entropy_t_s, log.global_entropy_bits, "t_s,global_entropy_bits");
+      {
+        std::FILE* f = std::fopen((dir + "goals.csv").c_str(), "w");
+        if (f) {
+          std::fprintf(f, "x,y,z\n");
+          for (const auto& g : log.goals_world) std::fprintf(f, "%.3f,%.3f,%.3f\n", g.x(), g.y(), g.z());
+          std::fclose(f);
+        }
+      }
+      write_json(dir + "summary.json", summary_json(*cfg, s));
+      if (!*no_plots) {
+        const char* src = std::getenv("EAROL_SOURCE_DIR");
+        const std::string script = std::string(src ? src : EAROL_SOURCE_DIR) + "/scripts/plot_sim.py";
+        const std::string command = "/usr/bin/python3 '" + script + "' '" + *out + "' > /dev/null 2>&1";
+        if (std::system(command.c_str()) != 0) std::fprintf(stderr, "earol sim: plots skipped (python3-matplotlib missing?)\n");
+      }
+      std::printf("%s: success=%s collisions=%d min_clearance=%.2f m ate=%.3f m z_drift=%.3f m realtime x%.2f\n",
+                  (*out + "/summary.json").c_str(), s.success ? "true" : "false", s.collisions,
+                  s.min_clearance_m, s.ate_rmse_m, s.z_drift_max_m, s.realtime_factor);
+      return s.success || s.interrupted ? kExitOk : kExitFailure;
+    };
+  });
+}
+
+}  // namespace earol::app

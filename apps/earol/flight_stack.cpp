@@ -1,0 +1,666 @@
+// The closed-loop flight stack: wiring only (see flight_stack.hpp).
+#include "flight_stack.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <sstream>
+
+#include "earol/core/math.hpp"
+#include "earol/core/so3.hpp"
+#include "earol/io/trajectory_eval.hpp"
+#include "earol/lio/odometry.hpp"
+#include "earol/mapping/entropy_map.hpp"
+#include "earol/mapping/esdf.hpp"
+#include "earol/mapping/occupancy_grid.hpp"
+#include "earol/mapping/voxel_filter.hpp"
+#include "earol/nmpc/flight_fsm.hpp"
+#include "earol/nmpc/geometric_controller.hpp"
+#include "earol/nmpc/nmpc_controller.hpp"
+#include "earol/sim/imu_sim.hpp"
+#include "earol/sim/mid360.hpp"
+#include "earol/sim/quadrotor.hpp"
+#include "earol/sim/target.hpp"
+#include "earol/sim/world.hpp"
+#include "earol/tracking/ring_detector.hpp"
+#include "earol/tracking/ring_tracker.hpp"
+#include "earol/traj/front_end.hpp"
+#include "earol/traj/optimizer.hpp"
+#include "earol/yaw/entropy_map_source.hpp"
+#include "earol/yaw/yaw_planner.hpp"
+
+namespace earol::app {
+
+void FlightStackConfig::validate() const {
+  EAROL_CHECK(mission == "explore" || mission == "track",
+              "unknown mission '" << mission << "' (expected explore or track)");
+  EAROL_CHECK(controller == "nmpc" || controller == "geometric",
+              "unknown controller '" << controller << "' (expected nmpc or geometric)");
+  EAROL_CHECK(yaw_mode == "perception" || yaw_mode == "differential" || yaw_mode == "face_target",
+              "unknown yaw mode '" << yaw_mode << "' (expected perception, differential or face_target)");
+  EAROL_CHECK(estimator == "lio" || estimator == "truth",
+              "unknown estimator '" << estimator << "' (expected lio or truth)");
+  EAROL_CHECK(cruise_speed_mps > 0.0 && max_accel_mps2 > 0.0, "speed and acceleration limits must be positive");
+  EAROL_CHECK(rest_s >= 1.0, "rest_s must be >= 1 s (the odometry initialises at rest), got " << rest_s);
+  EAROL_CHECK(max_time_s > rest_s, "max_time_s must exceed rest_s");
+  vehicle.validate();
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kSimStepS = 1e-3;   // simulator (DESIGN.md: 1 kHz)
+constexpr int kImuEvery = 5;         // 200 Hz
+constexpr int kControlEvery = 20;    // 50 Hz
+constexpr int kLidarEvery = 100;     // 10 Hz
+constexpr int kReplanEvery = 200;    // 5 Hz
+
+/// Adds the wall time of a scope to one module's account.
+class ScopedTimer {
+ public:
+  explicit ScopedTimer(ModuleTiming& timing) : timing_(timing), start_(Clock::now()) {}
+  ~ScopedTimer() {
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+    ++timing_.calls;
+    timing_.total_ms += ms;
+    timing_.max_ms = std::max(timing_.max_ms, ms);
+  }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  ModuleTiming& timing_;
+  Clock::time_point start_;
+};
+
+/// Mission goals per world (flight altitude of the world), chosen clear of the walls.
+std::vector<Eigen::Vector3d> mission_goals(const sim::World& world, const std::string& mission) {
+  const std::string& name = world.info().name;
+  if (name == "maze") {
+    const double z = 1.0;
+    if (mission == "track") {
+      // East along the corridor, then north towards the ground vehicle's lane.
+      return {{15.5, 0.8, z}, {15.6, 8.2, z}};
+    }
+    return {{15.5, 0.8, z}, {15.5, 10.5, z}, {10.5, 10.5, z}, {10.5, 3.0, z}, {7.0, 3.0, z}};
+  }
+  if (name == "outdoor") {
+    const double z = 2.0;
+    return {{24, -24, z}, {24, 24, z}, {-24, 24, z}, {-24, -22, z}};
+  }
+  if (name == "open_field") {
+    const double z = 1.5;
+    return {{12, 0, z}, {12, 12, z}, {-12, 12, z}, {-12, -12, z}, {0, -12, z}, {0, -0.5, z}};
+  }
+  throw Error("earol sim: no mission goals for world '" + name + "'");
+}
+
+/// The ground vehicle of the `track` mission: a lane north of the drone's route.
+sim::GroundTarget make_target(const sim::World& world, std::uint64_t seed) {
+  sim::TargetConfig tc;
+  tc.speed_mps = 0.8 + 0.05 * static_cast<double>(seed % 5);
+  if (world.info().name == "maze") {
+    return sim::GroundTarget({{10.6, 9.9}, {16.2, 9.9}, {16.2, 10.7}, {10.6, 10.7}}, tc);
+  }
+  const Eigen::Vector3d s = world.info().start_p_world;
+  return sim::GroundTarget::random_loop(Eigen::Vector2d(s.x() + 8.0, s.y() + 8.0), 4.0, seed, tc);
+}
+
+/// The odometry's configuration from the vehicle description (extrinsics and noise).
+lio::Config lio_config_for(const VehicleConfig& vehicle, double initial_yaw_rad) {
+  lio::Config c = lio::Config::earol();
+  c.T_body_imu = vehicle.lidar.T_body_imu();
+  c.T_imu_lidar = vehicle.lidar.T_lidar_imu().inverse();
+  c.blind_m = vehicle.lidar.blind_radius_m;
+  c.max_range_m = vehicle.lidar.max_range_m;
+  c.range_noise_std_m = vehicle.lidar.range_noise_std_m;
+  c.initial_yaw_rad = initial_yaw_rad;
+  return c;
+}
+
+Eigen::Isometry3d pose_of(const sim::QuadrotorState& s) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = s.R_world_body;
+  T.translation() = s.p_world;
+  return T;
+}
+
+/// Interpolates the true LiDAR poses recorded at every simulator step of a frame.
+class PoseBuffer {
+ public:
+  void clear(double t0_s) {
+    t0_s_ = t0_s;
+    poses_.clear();
+  }
+  void push(const Eigen::Isometry3d& T) { poses_.push_back(T); }
+  Eigen::Isometry3d at(double t_s) const {
+    const double u = std::clamp((t_s - t0_s_) / kSimStepS, 0.0, static_cast<double>(poses_.size() - 1));
+    const std::size_t i = std::min(static_cast<std::size_t>(u), poses_.size() - 1);
+    const std::size_t j = std::min(i + 1, poses_.size() - 1);
+    const double a = u - static_cast<double>(i);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = (1.0 - a) * poses_[i].translation() + a * poses_[j].translation();
+    const Eigen::Quaterniond qi(poses_[i].linear()), qj(poses_[j].linear());
+    T.linear() = qi.slerp(a, qj).toRotationMatrix();
+    return T;
+  }
+  bool empty() const { return poses_.empty(); }
+
+ private:
+  double t0_s_ = 0.0;
+  std::vector<Eigen::Isometry3d> poses_;
+};
+
+/// Clearance of the airframe to the true static geometry, ground excluded (contact with the
+/// ground is the simulator's ground model: take-off and landing).
+double clearance_to_obstacles(const sim::World& world, const Eigen::Vector3d& p, double t_s,
+                              double radius_m) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const sim::Shape& s : world.shapes()) d = std::min(d, sim::shape_distance(s, p));
+  for (std::size_t k = 0; k < world.dynamic_count(); ++k) {
+    d = std::min(d, sim::shape_distance(world.dynamic_shape_at(k, t_s), p));
+  }
+  return d - radius_m;
+}
+
+traj::KinematicState traj_state(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                                const Eigen::Vector3d& a) {
+  traj::KinematicState s;
+  s.p_world = p;
+  s.v_world = v;
+  s.a_world = a;
+  return s;
+}
+
+/// Angle of the target off the FOV centre (the body's forward axis), horizontally [rad].
+double off_center_rad(const Eigen::Vector3d& p_target, const Eigen::Isometry3d& T_world_body) {
+  const Eigen::Vector3d d = p_target - T_world_body.translation();
+  const Eigen::Vector3d fwd = T_world_body.linear().col(0);
+  const double target_yaw = std::atan2(d.y(), d.x());
+  const double body_yaw = std::atan2(fwd.y(), fwd.x());
+  return std::abs(so3::wrap_angle(target_yaw - body_yaw));
+}
+
+/// The global occupancy grid as the trajectory front end's search space: a horizontal band
+/// around the flight altitude (the cropped LiDAR never sees above the walls, and flying over
+/// them is not the mission), occupied cells inflated by the airframe, unknown cells free.
+class GlobalGridView final : public traj::OccupancyView {
+ public:
+  GlobalGridView(const mapping::OccupancyGrid& grid, double z_min_m, double z_max_m, double inflation_m)
+      : grid_(grid), res_(grid.resolution()) {
+    const Eigen::Vector3d wmin = grid.window_min_world();
+    z0_ = static_cast<int>(std::floor((z_min_m - wmin.z()) / res_));
+    const int z1 = static_cast<int>(std::ceil((z_max_m - wmin.z()) / res_));
+    z0_ = std::clamp(z0_, 0, grid.size_cells().z() - 1);
+    dim_ = Eigen::Vector3i(grid.size_cells().x(), grid.size_cells().y(),
+                           std::max(1, std::min(z1, grid.size_cells().z()) - z0_));
+    origin_ = wmin + Eigen::Vector3d(0, 0, z0_ * res_);
+    r_ = static_cast<int>(std::ceil(inflation_m / res_));
+  }
+  Eigen::Vector3i dimensions() const override { return dim_; }
+  double resolution_m() const override { return res_; }
+  Eigen::Vector3d origin_world() const override { return origin_; }
+  bool is_free(const Eigen::Vector3i& cell) const override {
+    if ((cell.array() < 0).any() || (cell.array() >= dim_.array()).any()) return false;
+    const Eigen::Vector3i g = grid_.window_min_index() + Eigen::Vector3i(cell.x(), cell.y(), cell.z() + z0_);
+    for (int dz = -r_; dz <= r_; ++dz)
+      for (int dy = -r_; dy <= r_; ++dy)
+        for (int dx = -r_; dx <= r_; ++dx) {
+          if (dx * dx + dy * dy + dz * dz > r_ * r_) continue;
+          if (grid_.state_at(g + Eigen::Vector3i(dx, dy, dz)) == mapping::CellState::kOccupied) return false;
+        }
+    return true;
+  }
+
+ private:
+  const mapping::OccupancyGrid& grid_;
+  double res_;
+  int z0_ = 0, r_ = 1;
+  Eigen::Vector3i dim_;
+  Eigen::Vector3d origin_;
+};
+
+/// The farthest point along `path` that stays inside the box [lo, hi].
+Eigen::Vector3d local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& lo,
+                                   const Eigen::Vector3d& hi) {
+  auto inside = [&](const Eigen::Vector3d& p) { return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all(); };
+  Eigen::Vector3d last = path.front();
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (inside(path[i])) {
+      last = path[i];
+      continue;
+    }
+    // Walk the segment until it leaves the box.
+    const Eigen::Vector3d a = path[i - 1], b = path[i];
+    const int n = std::max(1, static_cast<int>((b - a).norm() / 0.05));
+    for (int k = 1; k <= n; ++k) {
+      const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(k) / n);
+      if (!inside(q)) break;
+      last = q;
+    }
+    break;
+  }
+  return last;
+}
+
+}  // namespace
+
+FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
+                         const std::function<void(double, const std::string&)>& progress,
+                         const std::atomic<bool>& stop) {
+  cfg.validate();
+  const auto wall_start = Clock::now();
+  FlightSummary summary;
+  auto event = [&](double t, const std::string& what) { summary.events.push_back({t, what}); };
+
+  // --- World, vehicle and sensors (the simulator stands in for the drone) ---
+  sim::World world = sim::World::builtin(cfg.world);
+  std::optional<sim::GroundTarget> target;
+  if (cfg.mission == "track") {
+    target = make_target(world, cfg.seed);
+    target->add_to(world);
+  }
+  const sim::WorldInfo& info = world.info();
+  const VehicleConfig& vehicle = cfg.vehicle;
+  const double ground_z = world.ground().height_at(info.start_p_world.x(), info.start_p_world.y());
+
+  sim::QuadrotorConfig qc;
+  qc.seed = cfg.seed;
+  qc.ground_height_m = ground_z;
+  sim::Quadrotor quad(vehicle.platform, qc);
+  sim::QuadrotorState s0;
+  s0.p_world = Eigen::Vector3d(info.start_p_world.x(), info.start_p_world.y(), ground_z + qc.gear_height_m);
+  s0.R_world_body = so3::rot_z(info.start_yaw_rad);
+  s0.on_ground = true;
+  quad.reset(s0);
+
+  sim::ImuSimConfig imu_cfg;
+  imu_cfg.seed = cfg.seed * 7919 + 1;
+  sim::ImuSimulator imu_sim(vehicle.imu, vehicle.lidar.T_body_imu(), imu_cfg);
+  sim::Mid360Config lidar_cfg;
+  lidar_cfg.seed = cfg.seed * 104729 + 3;
+  const sim::Mid360 lidar(vehicle.lidar, lidar_cfg, vehicle.platform);
+  const Eigen::Isometry3d T_body_lidar = vehicle.lidar.T_body_lidar();
+
+  // --- Odometry, maps, tracker, planners, controller, supervisor ---
+  lio::Odometry odometry(lio_config_for(vehicle, info.start_yaw_rad));
+  const bool use_lio = cfg.estimator == "lio";
+
+  mapping::OccupancyGridConfig local_cfg;
+  local_cfg.resolution_m = 0.1;
+  local_cfg.size_cells = Eigen::Vector3i(100, 100, 40);  // 10 × 10 × 4 m around the vehicle
+  mapping::OccupancyGrid local_grid(local_cfg);
+  mapping::OccupancyGridConfig global_cfg;
+  global_cfg.resolution_m = 0.2;
+  const Eigen::Vector3d gmin = info.bounds.min(), gmax = info.bounds.max();
+  global_cfg.size_cells = ((gmax - gmin) / global_cfg.resolution_m).array().ceil().cast<int>().matrix();
+  mapping::OccupancyGrid global_grid(global_cfg);
+  global_grid.place_window(gmin);
+  mapping::EsdfConfig esdf_cfg;
+  esdf_cfg.max_distance_m = 2.0;
+  mapping::Esdf esdf(esdf_cfg);
+  mapping::EntropyMap entropy(mapping::EntropyMapConfig{});
+  yaw::EntropyMapSource entropy_source(entropy.config(), local_cfg.resolution_m);
+
+  tracking::RingDetector ring_detector;
+  tracking::RingTracker ring_tracker;
+
+  traj::Config traj_cfg;
+  traj_cfg.max_vel_mps = cfg.cruise_speed_mps;
+  traj_cfg.max_acc_mps2 = cfg.max_accel_mps2;
+  // Clearance D of the obstacle penalty: airframe radius plus the odometry's and the map's
+  // errors (a few cm each) plus margin; the search keeps the route this far from walls too.
+  traj_cfg.clearance_m = vehicle.platform.collision_radius_m + 0.3;
+  traj_cfg.search_inflation_m = vehicle.platform.collision_radius_m + 0.15;
+  const traj::TrajectoryOptimizer planner(traj_cfg);
+
+  yaw::Config yaw_cfg;
+  yaw_cfg.mode = yaw::yaw_mode_from_string(cfg.yaw_mode == "perception" ? "perception_aware" : cfg.yaw_mode);
+  yaw::YawPlanner yaw_planner(yaw_cfg);
+
+  nmpc::Config ctl_cfg;
+  std::unique_ptr<nmpc::Controller> controller;
+  if (cfg.controller == "nmpc") {
+    controller = std::make_unique<nmpc::NmpcController>(ctl_cfg, vehicle.platform);
+  } else {
+    controller = std::make_unique<nmpc::GeometricController>(ctl_cfg, vehicle.platform);
+  }
+  nmpc::FsmConfig fsm_cfg;
+  fsm_cfg.takeoff_height_m = mission_goals(world, cfg.mission).front().z() - ground_z;
+  nmpc::FlightFsm fsm(fsm_cfg);
+
+  // --- Mission state ---
+  const std::vector<Eigen::Vector3d> goals = mission_goals(world, cfg.mission);
+  log.goals_world = goals;
+  summary.goals_total = static_cast<int>(goals.size());
+  std::size_t goal_index = 0;
+  const double plan_band_m = 0.35;  // the planner stays within ±this of the goal altitude [m]
+  traj::PlanResult plan;          // current trajectory of the mission (time base: sim clock)
+  bool have_plan = false;
+  Trajectory hold_traj;           // takeoff / hover / land reference
+  nmpc::YawProfile yaw_profile = nmpc::constant_yaw(info.start_yaw_rad);
+  yaw::YawPlan yaw_plan;
+  bool mission_complete = false, land_requested = false, takeoff_requested = false;
+  nmpc::FlightMode last_mode = nmpc::FlightMode::kIdle;
+  ControlCommand command;          // zero thrust: motors idle on the ground
+  OdometryState estimate;
+  estimate.health = OdometryHealth::kInitializing;
+  double last_reference_s = -1e9;
+  double min_clearance = std::numeric_limits<double>::infinity();
+  bool in_collision = false;
+  Eigen::Vector3d last_p = quad.state().p_world;
+  int tracking_steps = 0, tracking_visible = 0;
+  TargetEstimate target_estimate;
+
+  PoseBuffer frame_poses;
+  frame_poses.clear(0.0);
+  std::vector<Eigen::Vector3d> scan_world;
+  const long steps_total = static_cast<long>(cfg.max_time_s / kSimStepS);
+  long step = 0;
+  double t = 0.0;
+  bool landed_after_mission = false;
+
+  for (step = 0; step < steps_total && !stop.load(); ++step) {
+    t = static_cast<double>(step) * kSimStepS;
+    const sim::QuadrotorState& truth = quad.state();
+    const Eigen::Isometry3d T_world_body_true = pose_of(truth);
+
+    // --- Sensors: IMU at 200 Hz, LiDAR poses every step, a frame every 100 ms ---
+    {
+      ScopedTimer timer(summary.timing["sim_sensors"]);
+      const bool imu_gap = cfg.imu_gap_at_s >= 0.0 && t >= cfg.imu_gap_at_s && t < cfg.imu_gap_at_s + cfg.imu_gap_s;
+      if (step % kImuEvery == 0 && !imu_gap) {
+        sim::KinematicState k;
+        k.t_s = t;
+        k.p_world = truth.p_world;
+        k.v_world = truth.v_world;
+        k.a_world = quad.acceleration_world();
+        k.R_world_body = truth.R_world_body;
+        k.omega_body = truth.omega_body;
+        k.omega_dot_body = quad.angular_acceleration_body();
+        const ImuSample imu = imu_sim.measure(k);
+        if (use_lio) {
+          ScopedTimer lio_timer(summary.timing["lio_propagate"]);
+          odometry.push_imu(imu);
+        }
+      }
+      frame_poses.push(T_world_body_true * T_body_lidar);
+    }
+    if (step % kLidarEvery == kLidarEvery - 1) {
+      const double t0 = t + kSimStepS - 1.0 / vehicle.lidar.frame_rate_hz;
+      const bool dropout = cfg.lidar_dropout_at_s >= 0.0 && t >= cfg.lidar_dropout_at_s &&
+                           t < cfg.lidar_dropout_at_s + cfg.lidar_dropout_s;
+      LidarScan scan;
+      {
+        ScopedTimer timer(summary.timing["sim_lidar"]);
+        if (!dropout) {
+          scan = lidar.scan(world, [&](double tt) { return frame_poses.at(tt); }, t0,
+                            info.crop_above_m);
+        }
+      }
+      frame_poses.clear(t + kSimStepS);
+      if (!dropout && use_lio) {
+        ScopedTimer timer(summary.timing["lio_update"]);
+        odometry.push_scan(scan);
+        const OdometryState after = odometry.state();
+        if (after.health == OdometryHealth::kDegenerate) ++summary.degenerate_scans;
+      }
+      // World points for the maps: the odometry's registered scan (or the true pose).
+      scan_world.clear();
+      Eigen::Vector3d origin_world;
+      if (use_lio && odometry.initialized()) {
+        for (const auto& p : odometry.last_scan_world()) scan_world.push_back(p);
+        const OdometryState now = odometry.state();
+        origin_world = (now.T_world_body * T_body_lidar).translation();
+      } else if (!use_lio) {
+        const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
+        for (const LidarPoint& lp : scan.points) scan_world.push_back(T_wl * lp.position());
+        origin_world = T_wl.translation();
+      }
+      if (!scan_world.empty()) {
+        {
+          {
+            ScopedTimer timer(summary.timing["maps_occupancy"]);
+            local_grid.recenter(origin_world);
+            local_grid.insert_scan(origin_world, scan_world);
+            global_grid.insert_scan(origin_world, scan_world);
+          }
+          {
+            ScopedTimer timer(summary.timing["maps_esdf"]);
+            esdf.update(local_grid);
+          }
+          ScopedTimer timer(summary.timing["maps_entropy"]);
+          entropy.update(local_grid, origin_world);
+          entropy_source.clear_tables();
+          entropy_source.add_table(entropy.vehicle_sectors());
+        }
+        if (target) {
+          ScopedTimer timer(summary.timing["tracking"]);
+          const auto roi = ring_tracker.region_of_interest(t);
+          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi);
+          ring_tracker.update(t, det);
+          target_estimate = ring_tracker.estimate();
+        }
+      }
+      // 10 Hz logs: estimated and true body poses, global entropy.
+      if (use_lio ? odometry.initialized() : true) {
+        const OdometryState est = use_lio ? odometry.state() : OdometryState{};
+        log.estimated.push_back({t, use_lio ? est.T_world_body : T_world_body_true});
+        log.ground_truth.push_back({t, T_world_body_true});
+      }
+      if (step % 1000 == 999) {
+        log.entropy_t_s.push_back(t);
+        log.global_entropy_bits.push_back(mapping::global_entropy_bits(global_grid));
+      }
+    }
+
+    // --- Control at 50 Hz on the estimate; the supervisor decides what to track ---
+    if (step % kControlEvery == 0) {
+      if (use_lio) {
+        estimate = odometry.state();
+      } else {
+        estimate.stamp_s = t;
+        estimate.T_world_body = T_world_body_true;
+        estimate.v_world = truth.v_world;
+        estimate.omega_body = truth.omega_body;
+        estimate.health = OdometryHealth::kOk;
+      }
+      if (!use_lio || odometry.initialized()) estimate.stamp_s = std::max(estimate.stamp_s, t - 1e9);
+      if (t >= cfg.rest_s && !takeoff_requested) takeoff_requested = true;
+
+      nmpc::FsmInput in = nmpc::FsmInput::from_odometry(estimate, t);
+      if (estimate.health == OdometryHealth::kInitializing) in.state_stamp_s = t;
+      in.last_reference_s = last_reference_s;
+      in.takeoff_requested = takeoff_requested;
+      in.mission_requested = true;
+      in.mission_complete = mission_complete;
+      in.land_requested = land_requested;
+      in.target_visible = target && target_estimate.tracked;
+      const nmpc::FsmOutput out = fsm.update(in);
+      if (out.changed) {
+        event(t, std::string("fsm: ") + nmpc::to_string(out.previous) + " -> " +
+                     nmpc::to_string(out.mode) + " (" + nmpc::to_string(out.reason) + ")");
+      }
+      const Eigen::Vector3d p_est = estimate.T_world_body.translation();
+      const Eigen::Vector3d fwd = estimate.T_world_body.linear().col(0);
+      const double yaw_est = std::atan2(fwd.y(), fwd.x());
+
+      // References per mode.
+      if (out.changed) {
+        if (out.mode == nmpc::FlightMode::kTakeoff || out.mode == nmpc::FlightMode::kHover ||
+            out.mode == nmpc::FlightMode::kLand || out.mode == nmpc::FlightMode::kFailsafe) {
+          Eigen::Vector3d goal = out.hold_position_world;
+          if (out.mode == nmpc::FlightMode::kLand || out.mode == nmpc::FlightMode::kFailsafe) {
+            goal = Eigen::Vector3d(p_est.x(), p_est.y(), ground_z + qc.gear_height_m - 0.2);
+          }
+          const double dist = (goal - p_est).norm();
+          const double dur = std::max(1.0, 1.875 * dist / fsm_cfg.land_speed_mps);
+          hold_traj = Trajectory::rest_to_rest(p_est, goal, dur);
+          hold_traj.set_start_time_s(t);
+          yaw_profile = nmpc::constant_yaw(yaw_est);
+          if (out.mode == nmpc::FlightMode::kHover && last_mode == nmpc::FlightMode::kMission && mission_complete) {
+            land_requested = true;
+          }
+        }
+        if (out.mode == nmpc::FlightMode::kMission) last_reference_s = t;
+        if (out.mode == nmpc::FlightMode::kIdle && last_mode == nmpc::FlightMode::kLand) {
+          landed_after_mission = mission_complete;
+        }
+        last_mode = out.mode;
+      }
+      const bool flying_mission = out.mode == nmpc::FlightMode::kMission ||
+                                  out.mode == nmpc::FlightMode::kTrack ||
+                                  out.mode == nmpc::FlightMode::kSearch;
+
+      // Replanning at 5 Hz while on the mission (front end + MINCO, warm-started).
+      if (flying_mission && (step % kReplanEvery == 0 || !have_plan)) {
+        ScopedTimer timer(summary.timing["planner"]);
+        const double tau = have_plan ? t - plan.trajectory.start_time_s() : 0.0;
+        const Eigen::Vector3d v0 = have_plan ? plan.trajectory.velocity(tau) : Eigen::Vector3d::Zero();
+        const Eigen::Vector3d a0 = have_plan ? plan.trajectory.acceleration(tau) : Eigen::Vector3d::Zero();
+        const Eigen::Vector3d p0 = have_plan ? plan.trajectory.position(tau) : p_est;
+        const traj::KinematicState start = traj_state(p0, v0, a0);
+        // Global route on the global grid, then a local goal inside the ESDF window.
+        const double z_goal = goals[goal_index].z();
+        const GlobalGridView route_view(global_grid, z_goal - plan_band_m, z_goal + plan_band_m,
+                                        traj_cfg.search_inflation_m);
+        const traj::SearchResult route =
+            traj::astar_search(route_view, p0, goals[goal_index], traj_cfg.max_expansions);
+        const double margin = 1.0;
+        Eigen::Vector3d lo = local_grid.window_min_world().array() + margin;
+        Eigen::Vector3d hi = local_grid.window_max_world().array() - margin;
+        lo.z() = z_goal - plan_band_m;
+        hi.z() = z_goal + plan_band_m;
+        const Eigen::Vector3d goal = route.path.size() >= 2 ? local_goal_on_path(traj::shorten_path(route_view, route.path), lo, hi)
+                                                            : goals[goal_index];
+        traj::PlanResult next = have_plan ? planner.replan(start, tau, plan, goal, esdf, route_view)
+                                          : planner.plan(start, goal, esdf, route_view);
+        ++summary.replans;
+        if (next.ok()) {
+          next.trajectory.set_start_time_s(t);
+          plan = std::move(next);
+          have_plan = true;
+          last_reference_s = t;
+        } else {
+          event(t, "planner: " + next.message);
+        }
+      }
+      if (flying_mission && have_plan) {
+        const double tau = t - plan.trajectory.start_time_s();
+        const Eigen::Vector3d goal = goals[goal_index];
+        if ((p_est - goal).norm() < 0.3 && estimate.v_world.norm() < 0.5) {
+          ++summary.goals_reached;
+          event(t, "goal " + std::to_string(goal_index + 1) + " reached");
+          if (goal_index + 1 < goals.size()) {
+            ++goal_index;
+            have_plan = false;
+          } else {
+            mission_complete = true;
+          }
+        }
+        last_reference_s = t;
+        // Yaw: perception-aware plan (receding horizon) or a baseline along the trajectory.
+        {
+          ScopedTimer timer(summary.timing["yaw"]);
+          yaw::YawRequest req;
+          req.trajectory = &plan.trajectory;
+          req.t_now_s = t;
+          req.yaw_rad = yaw_est;
+          req.yaw_rate_rads = estimate.omega_body.z();
+          req.target = target && target_estimate.tracked ? &target_estimate : nullptr;
+          req.entropy = &entropy_source;
+          yaw_planner.plan(req, yaw_plan);
+          if (yaw_plan.usable()) {
+            const yaw::YawPlan captured = yaw_plan;
+            yaw_profile = [captured](double tt) {
+              const auto s = captured.sample(tt);
+              return nmpc::YawSample{s.yaw_rad, s.yaw_rate_rads};
+            };
+          }
+        }
+      }
+
+      {
+        ScopedTimer timer(summary.timing["control"]);
+        if (out.mode == nmpc::FlightMode::kIdle) {
+          command = ControlCommand{};
+          command.stamp_s = t;
+          controller->reset();
+        } else {
+          const Trajectory& ref = flying_mission && have_plan ? plan.trajectory : hold_traj;
+          const nmpc::SolveResult r = controller->track(estimate, ref, yaw_profile);
+          command = r.command;
+        }
+      }
+      // Tracking metrics (every control step with a target in the world).
+      if (target && flying_mission) {
+        const double off = off_center_rad(target->ring_center_world(t), T_world_body_true);
+        const double off_deg = rad_to_deg(off);
+        ++tracking_steps;
+        summary.tracking_cumulative_deg += off_deg;
+        summary.tracking_max_deg = std::max(summary.tracking_max_deg, off_deg);
+        if (off_deg < 60.0) ++tracking_visible;
+        log.tracking_t_s.push_back(t);
+        log.tracking_angle_deg.push_back(off_deg);
+      }
+    }
+
+    // --- Vehicle ---
+    {
+      ScopedTimer timer(summary.timing["sim_dynamics"]);
+      quad.step(command, kSimStepS);
+    }
+    const sim::QuadrotorState& after = quad.state();
+    if (!after.p_world.allFinite()) {
+      event(t, "simulation diverged");
+      break;
+    }
+    summary.path_length_m += (after.p_world - last_p).norm();
+    last_p = after.p_world;
+    if (!after.on_ground && after.p_world.z() > ground_z + 0.3) {
+      const double c = clearance_to_obstacles(world, after.p_world, t, vehicle.platform.collision_radius_m);
+      min_clearance = std::min(min_clearance, c);
+      if (c < 0.0 && !in_collision) {
+        ++summary.collisions;
+        event(t, "collision");
+      }
+      in_collision = c < 0.0;
+    }
+    if (landed_after_mission) break;
+    if (progress && step % 1000 == 0) {
+      std::ostringstream line;
+      line << "t=" << static_cast<int>(t) << " s  mode " << nmpc::to_string(fsm.mode()) << "  goal "
+           << goal_index + 1 << "/" << goals.size();
+      progress(std::min(1.0, t / cfg.max_time_s), line.str());
+    }
+  }
+
+  // --- Summary ---
+  summary.sim_time_s = t;
+  summary.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.realtime_factor = summary.sim_time_s / std::max(1e-9, summary.wall_time_s);
+  summary.interrupted = stop.load();
+  summary.final_mode = nmpc::to_string(fsm.mode());
+  summary.min_clearance_m = std::isfinite(min_clearance) ? min_clearance : 0.0;
+  summary.success = landed_after_mission && summary.collisions == 0;
+  summary.end_reason = summary.interrupted ? "interrupted"
+                       : landed_after_mission ? "landed after the mission"
+                       : step >= steps_total ? "time limit" : "stopped";
+  if (tracking_steps > 0) summary.tracking_visible_pct = 100.0 * tracking_visible / tracking_steps;
+  if (log.estimated.size() >= 2) {
+    try {
+      const io::EvalResult e = io::evaluate_trajectory(log.estimated, log.ground_truth);
+      summary.ate_rmse_m = e.ate_rmse_m;
+      summary.z_drift_max_m = e.z_drift_max_m;
+    } catch (const Error& e) {
+      event(t, std::string("evaluation: ") + e.what());
+    }
+  }
+  if (use_lio) {
+    for (const auto& p : odometry.global_map_points()) log.map_points_world.push_back(p.cast<float>());
+  }
+  return summary;
+}
+
+}  // namespace earol::app

@@ -1,0 +1,98 @@
+#pragma once
+/// \file
+/// The closed-loop flight stack of `earol sim` (DESIGN.md data flow): the simulator's vehicle
+/// and sensors, the odometry, the planning maps, the target tracker, the planner, the yaw
+/// planner, the controller and the flight state machine, wired together at their rates:
+///   simulator 1 kHz · IMU 200 Hz · LiDAR 10 Hz · control 50 Hz · replanning 5 Hz.
+/// Only wiring lives here; every algorithm is in a library. Control runs on the estimate,
+/// never on ground truth, which is recorded for evaluation only.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "earol/core/platform.hpp"
+#include "earol/io/tum.hpp"
+
+namespace earol::app {
+
+/// What `earol sim` runs.
+struct FlightStackConfig {
+  std::string world = "maze";        ///< built-in world
+  std::string mission = "explore";   ///< explore | track
+  std::uint64_t seed = 1;            ///< drives every random choice of the run
+  std::string controller = "nmpc";   ///< nmpc | geometric
+  std::string yaw_mode = "perception";  ///< perception | differential
+  std::string estimator = "lio";     ///< lio | truth (truth: debugging only, reported)
+  double cruise_speed_mps = 1.0;     ///< planner's v_max [m/s]
+  double max_accel_mps2 = 2.0;       ///< planner's a_max [m/s²]
+  double rest_s = 2.0;               ///< on the ground before take-off (odometry init) [s]
+  double max_time_s = 240.0;         ///< give up after this much simulated time [s]
+  double lidar_dropout_at_s = -1.0;  ///< inject a LiDAR dropout at this time (< 0: none) [s]
+  double lidar_dropout_s = 2.0;      ///< its length [s]
+  double imu_gap_at_s = -1.0;        ///< inject an IMU gap at this time (< 0: none) [s]
+  double imu_gap_s = 0.3;            ///< its length [s]
+  VehicleConfig vehicle;             ///< platform, IMU, LiDAR (config/platform.yaml)
+
+  void validate() const;
+};
+
+/// Wall-clock accounting of one module.
+struct ModuleTiming {
+  std::size_t calls = 0;
+  double total_ms = 0.0;
+  double max_ms = 0.0;
+};
+
+/// One recorded event of the flight (state-machine transitions, injected failures, ...).
+struct FlightEvent {
+  double t_s = 0.0;
+  std::string what;
+};
+
+struct FlightSummary {
+  bool success = false;           ///< mission completed, landed, no collision
+  bool interrupted = false;       ///< stopped early (Ctrl-C)
+  std::string end_reason;
+  int collisions = 0;             ///< airborne contacts with the true geometry
+  double min_clearance_m = 0.0;   ///< min distance of the airframe to the true geometry (airborne)
+  double ate_rmse_m = 0.0;
+  double z_drift_max_m = 0.0;
+  double realtime_factor = 0.0;   ///< simulated time / wall time
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double path_length_m = 0.0;
+  int goals_reached = 0;
+  int goals_total = 0;
+  int replans = 0;
+  int degenerate_scans = 0;
+  std::string final_mode;
+  double tracking_cumulative_deg = 0.0;   ///< Σ angle of the target off the FOV centre
+  double tracking_max_deg = 0.0;          ///< max angle off the FOV centre
+  double tracking_visible_pct = 0.0;      ///< control steps with the target in the FOV
+  std::map<std::string, ModuleTiming> timing;
+  std::vector<FlightEvent> events;
+};
+
+/// Time series written next to the summary (for the plots and the paper report).
+struct FlightLog {
+  std::vector<io::TumPose> estimated;     ///< T_world_body from the odometry, 10 Hz
+  std::vector<io::TumPose> ground_truth;  ///< T_world_body, 10 Hz
+  std::vector<double> tracking_t_s, tracking_angle_deg;
+  std::vector<double> entropy_t_s, global_entropy_bits;
+  std::vector<Eigen::Vector3f> map_points_world;  ///< downsampled global map
+  std::vector<Eigen::Vector3d> goals_world;
+};
+
+/// Run one mission. `progress(fraction, line)` is called a few times per simulated second;
+/// `stop` (e.g. set by SIGINT) ends the run early with valid partial results.
+FlightSummary run_flight(const FlightStackConfig& config, FlightLog& log,
+                         const std::function<void(double, const std::string&)>& progress,
+                         const std::atomic<bool>& stop);
+
+}  // namespace earol::app

@@ -1,0 +1,1 @@
+earol_add_benchmark(traj SOURCES bench_traj.cpp LIBS earol::traj)

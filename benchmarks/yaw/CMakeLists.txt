@@ -1,0 +1,1 @@
+earol_add_benchmark(yaw SOURCES bench_yaw.cpp LIBS earol::yaw)

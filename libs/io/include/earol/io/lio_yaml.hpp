@@ -1,0 +1,35 @@
+#pragma once
+/// \file
+/// YAML → `earol::lio::Config` and the bag source, in FAST-LIO's file layout where the keys
+/// mean the same thing, plus an `earol:` section for everything FAST-LIO does not have.
+///
+///   common:     lid_topic, imu_topic, time_offset_lidar_to_imu [s], acc_unit (g | m/s2 | auto)
+///   preprocess: blind [m], point_filter_num; lidar_type, scan_line, scan_rate,
+///               timestamp_unit are accepted (the bag reader detects the format itself)
+///   mapping:    acc_cov [(m/s²)²], gyr_cov [(rad/s)²], b_acc_cov, b_gyr_cov (per-sample
+///               variances, FAST-LIO semantics), extrinsic_T [m] (LiDAR in the IMU frame),
+///               extrinsic_R (row-major 3×3, R_imu_lidar), filter_size_surf [m],
+///               filter_size_map [m], max_iteration, det_range [m] (max range);
+///               fov_degree and extrinsic_est_en (must be false) are accepted
+///   publish:, pcd_save:   accepted and ignored (ROS-side switches)
+///   earol:      any lio::Config field by its C++ name (e.g. bezier_deskew: false),
+///               body_imu_translation [m], body_imu_rpy_deg [deg] (T_body_imu), mode (earol |
+///               baseline: the flag set to start from)
+/// Unknown keys are errors naming the file and key.
+
+#include <string>
+
+#include "earol/io/rosbag.hpp"
+#include "earol/lio/config.hpp"
+
+namespace earol::io {
+
+struct LioRunConfig {
+  lio::Config lio;
+  BagSourceConfig source;
+};
+
+/// Reads `path` on top of `defaults`; validates the result.
+LioRunConfig load_lio_config(const std::string& path, const LioRunConfig& defaults);
+
+}  // namespace earol::io

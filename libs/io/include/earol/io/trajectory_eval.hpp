@@ -1,0 +1,54 @@
+#pragma once
+/// \file
+/// Trajectory accuracy as `earol eval` reports it (DESIGN.md, "Command-line and file
+/// contracts"): timestamp association, ATE after SE(3) Umeyama alignment, z drift after a
+/// first-pose position+yaw alignment, RPE over travelled-distance segments. Eigen only.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#include "earol/io/tum.hpp"
+
+namespace earol::io {
+
+/// Parameters of the evaluation.
+struct EvalConfig {
+  double max_dt_s = 0.01;   ///< association tolerance between est and ref stamps [s]
+  double segment_m = 10.0;  ///< RPE segment length in travelled reference distance [m]
+  void validate() const;
+};
+
+/// Metrics of one estimated trajectory against a reference.
+struct EvalResult {
+  std::size_t matched_poses = 0;  ///< associated (est, ref) pairs
+  double ate_rmse_m = 0.0;        ///< RMS position error after SE(3) Umeyama alignment [m]
+  double ate_max_m = 0.0;         ///< max position error after the same alignment [m]
+  double ate_mean_m = 0.0;        ///< mean position error after the same alignment [m]
+  double z_drift_max_m = 0.0;  ///< max |z_est − z_ref| after first-pose position+yaw alignment [m]
+  double rpe_trans_pct = 0.0;      ///< mean segment translation error / segment length [%]
+  double rpe_rot_deg_per_m = 0.0;  ///< mean segment rotation error / segment length [deg/m]
+  std::size_t rpe_segments = 0;    ///< segments that entered the RPE (0: path shorter than one)
+  double ref_length_m = 0.0;       ///< travelled distance of the matched reference [m]
+  double duration_s = 0.0;         ///< time span of the matched poses [s]
+  Eigen::Isometry3d T_ref_est = Eigen::Isometry3d::Identity();  ///< the Umeyama alignment
+};
+
+/// Index pairs (est, ref): each estimated pose with the reference pose nearest in time, when
+/// within `max_dt_s`; each reference pose used at most once. Both inputs must be sorted.
+std::vector<std::pair<std::size_t, std::size_t>> associate_poses(const std::vector<TumPose>& est,
+                                                                 const std::vector<TumPose>& ref,
+                                                                 double max_dt_s);
+
+/// Closed-form rigid alignment (Umeyama 1991, no scale): T minimising Σ|ref_i − T est_i|².
+/// Needs ≥ 2 points; collinear points leave the rotation about their line at the SVD's choice.
+Eigen::Isometry3d umeyama_se3(const std::vector<Eigen::Vector3d>& est,
+                              const std::vector<Eigen::Vector3d>& ref);
+
+/// All metrics. Throws earol::Error when fewer than 2 poses match or an input is empty,
+/// unsorted or not finite.
+EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vector<TumPose>& ref,
+                               const EvalConfig& config = {});
+
+}  // namespace earol::io

@@ -1,0 +1,124 @@
+// PCD files through PCL's io (see pcd.hpp).
+#include "earol/io/pcd.hpp"
+
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "earol/core/error.hpp"
+
+namespace earol::io {
+
+namespace {
+// PCL prints its I/O errors to the console; a library must not, so they are silenced for the
+// call and reported through earol::Error instead.
+class QuietPcl {
+ public:
+  QuietPcl() : previous_(pcl::console::getVerbosityLevel()) {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  }
+  ~QuietPcl() { pcl::console::setVerbosityLevel(previous_); }
+  QuietPcl(const QuietPcl&) = delete;
+  QuietPcl& operator=(const QuietPcl&) = delete;
+
+ private:
+  pcl::console::VERBOSITY_LEVEL previous_;
+};
+}  // namespace
+
+void write_pcd(const std::string& path, const std::vector<Eigen::Vector3f>& points_world,
+               bool binary) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.points.reserve(points_world.size());
+  for (const Eigen::Vector3f& p : points_world) {
+    EAROL_CHECK(p.allFinite(),
+                "cannot write '" << path << "': point " << cloud.points.size() << " is not finite");
+    cloud.points.emplace_back(p.x(), p.y(), p.z());
+  }
+  cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+  cloud.height = 1;
+  cloud.is_dense = true;
+  pcl::PCDWriter writer;
+  // PCL refuses to write an empty cloud in binary; an empty map is still a valid (ASCII) file.
+  const bool as_binary = binary && !cloud.points.empty();
+  int rc = -1;
+  try {
+    const QuietPcl quiet;
+    rc = as_binary ? writer.writeBinary(path, cloud) : writer.writeASCII(path, cloud, 9);
+  } catch (const std::exception& e) {
+    throw Error("cannot write PCD '" + path + "': " + e.what());
+  }
+  EAROL_CHECK(rc == 0, "cannot write PCD '" << path << "'");
+}
+
+std::vector<Eigen::Vector3f> read_pcd_points(const std::string& path) {
+  {
+    std::ifstream probe(path, std::ios::binary | std::ios::ate);
+    EAROL_CHECK(probe, "cannot open PCD '" << path << "': no such file or not readable");
+    EAROL_CHECK(probe.tellg() > 0, "PCD '" << path << "' is empty");
+  }
+  pcl::PCLPointCloud2 blob;
+  pcl::PCDReader reader;
+  int rc = -1;
+  try {
+    const QuietPcl quiet;
+    // PCL trusts the header's point count and can read past the end of a truncated binary
+    // file: check the data size against the file size first.
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned int data_idx = 0;
+    EAROL_CHECK(
+        reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) == 0,
+        "cannot read PCD '" << path << "': malformed header");
+    const std::uintmax_t file_size = std::filesystem::file_size(path);
+    const std::uintmax_t points = static_cast<std::uintmax_t>(blob.width) * blob.height;
+    EAROL_CHECK(points > 0, "PCD '" << path << "' holds no finite points (header says 0)");
+    if (data_type == 1) {
+      EAROL_CHECK(data_idx + points * blob.point_step <= file_size,
+                  "cannot read PCD '" << path << "': truncated (" << points << " points of "
+                                      << blob.point_step << " bytes need "
+                                      << data_idx + points * blob.point_step << " bytes, file has "
+                                      << file_size << ")");
+    } else if (data_type == 2) {
+      std::uint32_t sizes[2] = {0, 0};
+      std::ifstream in(path, std::ios::binary);
+      in.seekg(data_idx);
+      EAROL_CHECK(in.read(reinterpret_cast<char*>(sizes), 8) &&
+                      data_idx + 8 + static_cast<std::uintmax_t>(sizes[0]) <= file_size &&
+                      sizes[1] == points * blob.point_step,
+                  "cannot read PCD '" << path << "': truncated or corrupt compressed data");
+    }
+    rc = reader.read(path, blob);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error("cannot read PCD '" + path + "': " + e.what());
+  }
+  EAROL_CHECK(rc == 0,
+              "cannot read PCD '" << path << "': malformed or truncated (PCL error " << rc << ")");
+  bool has_x = false, has_y = false, has_z = false;
+  for (const auto& f : blob.fields) {
+    has_x |= f.name == "x";
+    has_y |= f.name == "y";
+    has_z |= f.name == "z";
+  }
+  EAROL_CHECK(has_x && has_y && has_z, "PCD '" << path << "' has no x, y, z fields");
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  pcl::fromPCLPointCloud2(blob, cloud);
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(cloud.points.size());
+  for (const pcl::PointXYZ& p : cloud.points) {
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+      points.emplace_back(p.x, p.y, p.z);
+    }
+  }
+  EAROL_CHECK(!points.empty(), "PCD '" << path << "' holds no finite points");
+  return points;
+}
+
+}  // namespace earol::io

@@ -1,0 +1,70 @@
+#pragma once
+/// \file
+/// Private to earol::io: ROS 1 serialization of the few messages earol reads and writes,
+/// written against the wire format (little-endian, u32 length prefixes) so that decoding needs
+/// no ROS headers. rosbag.cpp does the storage; these functions only turn bytes into earol
+/// types and back.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "earol/core/error.hpp"
+#include "earol/core/sensor_data.hpp"
+#include "earol/io/tum.hpp"
+
+namespace earol::io::detail {
+
+// livox_ros_driver(2)/CustomMsg: both drivers share this MD5 (DEBIAN-NOTES).
+inline constexpr const char* kLivoxCustomMsgMd5 = "e4d6829bdfe657cb6c21a746c86b21a6";
+// The older CustomPoint without `tag` (18-byte points).
+inline constexpr const char* kLivoxCustomMsgNoTagMd5 = "aa196d9cdf97226174bd64be4d696f75";
+inline constexpr const char* kLivoxCustomMsgType = "livox_ros_driver2/CustomMsg";
+/// Full definition text (gencpp layout) so that python3-rosbag and rqt can decode the bag.
+extern const char* const kLivoxCustomMsgDefinition;
+
+inline constexpr const char* kImuType = "sensor_msgs/Imu";
+inline constexpr const char* kPointCloud2Type = "sensor_msgs/PointCloud2";
+inline constexpr const char* kPoseStampedType = "geometry_msgs/PoseStamped";
+
+/// A message layout earol cannot use (as opposed to one damaged message): every message of the
+/// topic would fail the same way, so readers stop instead of skipping.
+class FormatError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// std_msgs/Header.
+struct RosHeader {
+  std::uint32_t seq = 0;
+  std::int64_t stamp_ns = 0;
+  std::string frame_id;
+};
+
+std::vector<std::uint8_t> encode_imu(const RosHeader& header, const ImuSample& sample,
+                                     bool acc_in_g);
+std::vector<std::uint8_t> encode_livox(const RosHeader& header, const LidarScan& scan);
+std::vector<std::uint8_t> encode_pose(const RosHeader& header, const Eigen::Isometry3d& T);
+
+/// Decoded sensor_msgs/Imu with acceleration as stored (unit decided by the caller).
+struct DecodedImu {
+  RosHeader header;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+};
+
+/// Each decoder throws earol::Error when the bytes do not hold a complete message.
+DecodedImu decode_imu(const std::uint8_t* data, std::size_t size);
+/// `with_tag`: the current CustomPoint (19 bytes) or the older one without tag (18 bytes).
+/// Scan stamp = header stamp; offsets = offset_time; duration = the largest offset.
+LidarScan decode_livox(const std::uint8_t* data, std::size_t size, bool with_tag);
+/// sensor_msgs/PointCloud2 with x, y, z and a per-point time field: `t` (Ouster, ns),
+/// `time` (Velodyne, s relative), `offset_time` (ns), `timestamp` (Livox: absolute ns; also
+/// absolute or relative s). Scan stamp = earliest point. Without a time field: an error when
+/// `require_point_time`, else all offsets 0 at the header stamp.
+LidarScan decode_pointcloud2(const std::uint8_t* data, std::size_t size, bool require_point_time);
+TumPose decode_pose(const std::uint8_t* data, std::size_t size);
+
+}  // namespace earol::io::detail

@@ -1,0 +1,164 @@
+// Trajectory accuracy metrics of `earol eval` (DESIGN.md; see trajectory_eval.hpp).
+#include "earol/io/trajectory_eval.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "earol/core/error.hpp"
+#include "earol/core/math.hpp"
+
+namespace earol::io {
+
+void EvalConfig::validate() const {
+  EAROL_CHECK(std::isfinite(max_dt_s) && max_dt_s > 0.0,
+              "eval: max_dt_s must be positive, got " << max_dt_s);
+  EAROL_CHECK(std::isfinite(segment_m) && segment_m > 0.0,
+              "eval: segment_m must be positive, got " << segment_m);
+}
+
+namespace {
+
+void check_trajectory(const std::vector<TumPose>& poses, const char* name) {
+  EAROL_CHECK(!poses.empty(), "eval: the " << name << " trajectory is empty");
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    EAROL_CHECK(std::isfinite(poses[i].stamp_s) && poses[i].T.matrix().allFinite(),
+                "eval: " << name << " pose " << i << " is not finite");
+    EAROL_CHECK(i == 0 || poses[i].stamp_s > poses[i - 1].stamp_s,
+                "eval: " << name << " stamps must increase, pose " << i << " at "
+                         << poses[i].stamp_s << " s follows " << poses[i - 1].stamp_s << " s");
+  }
+}
+
+double yaw_of(const Eigen::Matrix3d& R) {
+  // Heading of the body x axis projected on the horizontal plane.
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+double rotation_angle_rad(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle(); }
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, std::size_t>> associate_poses(const std::vector<TumPose>& est,
+                                                                 const std::vector<TumPose>& ref,
+                                                                 double max_dt_s) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  std::vector<bool> used(ref.size(), false);
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double t = est[i].stamp_s;
+    // Both are sorted: the nearest reference is at j or j + 1 after advancing past t.
+    while (j + 1 < ref.size() && ref[j + 1].stamp_s <= t) ++j;
+    std::size_t best = j;
+    if (j + 1 < ref.size() && std::abs(ref[j + 1].stamp_s - t) < std::abs(ref[j].stamp_s - t)) {
+      best = j + 1;
+    }
+    if (ref.empty() || used[best] || std::abs(ref[best].stamp_s - t) > max_dt_s) continue;
+    used[best] = true;
+    pairs.emplace_back(i, best);
+  }
+  return pairs;
+}
+
+Eigen::Isometry3d umeyama_se3(const std::vector<Eigen::Vector3d>& est,
+                              const std::vector<Eigen::Vector3d>& ref) {
+  EAROL_CHECK(est.size() == ref.size() && est.size() >= 2,
+              "umeyama: needs ≥ 2 point pairs, got " << est.size() << " and " << ref.size());
+  const double n = static_cast<double>(est.size());
+  Eigen::Vector3d mean_est = Eigen::Vector3d::Zero(), mean_ref = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    mean_est += est[i];
+    mean_ref += ref[i];
+  }
+  mean_est /= n;
+  mean_ref /= n;
+  // Umeyama (1991) Eq. (38)–(40) without scale: Σ = 1/n Σ (ref − μ_ref)(est − μ_est)ᵀ = U D Vᵀ,
+  // R = U S Vᵀ with S = diag(1, 1, det(U)det(V)), t = μ_ref − R μ_est.
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    sigma += (ref[i] - mean_ref) * (est[i] - mean_est).transpose();
+  }
+  sigma /= n;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) S(2, 2) = -1.0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = svd.matrixU() * S * svd.matrixV().transpose();
+  T.translation() = mean_ref - T.linear() * mean_est;
+  return T;
+}
+
+EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vector<TumPose>& ref,
+                               const EvalConfig& config) {
+  config.validate();
+  check_trajectory(est, "estimated");
+  check_trajectory(ref, "reference");
+  const auto pairs = associate_poses(est, ref, config.max_dt_s);
+  EAROL_CHECK(pairs.size() >= 2,
+              "eval: only " << pairs.size() << " pose(s) match within " << config.max_dt_s
+                            << " s (estimate " << est.front().stamp_s << "–" << est.back().stamp_s
+                            << " s, reference " << ref.front().stamp_s << "–" << ref.back().stamp_s
+                            << " s); check the clocks or --max-dt");
+  const std::size_t n = pairs.size();
+  std::vector<Eigen::Isometry3d> T_est(n), T_ref(n);
+  std::vector<Eigen::Vector3d> p_est(n), p_ref(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    T_est[k] = est[pairs[k].first].T;
+    T_ref[k] = ref[pairs[k].second].T;
+    p_est[k] = T_est[k].translation();
+    p_ref[k] = T_ref[k].translation();
+  }
+
+  EvalResult result;
+  result.matched_poses = n;
+  result.duration_s = ref[pairs.back().second].stamp_s - ref[pairs.front().second].stamp_s;
+
+  // ATE: rigid alignment of all matched positions, then position error per pose.
+  result.T_ref_est = umeyama_se3(p_est, p_ref);
+  double sum_sq = 0.0, sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double e = (p_ref[k] - result.T_ref_est * p_est[k]).norm();
+    sum_sq += e * e;
+    sum += e;
+    result.ate_max_m = std::max(result.ate_max_m, e);
+  }
+  result.ate_rmse_m = std::sqrt(sum_sq / static_cast<double>(n));
+  result.ate_mean_m = sum / static_cast<double>(n);
+
+  // z drift: align the first pose in position and yaw only. Both frames are gravity-aligned,
+  // so an initial tilt error shows up as drift, as it should (DESIGN.md).
+  const double dyaw = yaw_of(T_ref[0].linear()) - yaw_of(T_est[0].linear());
+  const Eigen::Matrix3d R_yaw =
+      Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d p_aligned = R_yaw * (p_est[k] - p_est[0]) + p_ref[0];
+    result.z_drift_max_m = std::max(result.z_drift_max_m, std::abs(p_aligned.z() - p_ref[k].z()));
+  }
+
+  // RPE: every matched pose starts a segment ending at the first pose ≥ segment_m further along
+  // the reference path; errors are divided by that segment's travelled length.
+  std::vector<double> dist(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k) dist[k] = dist[k - 1] + (p_ref[k] - p_ref[k - 1]).norm();
+  result.ref_length_m = dist.back();
+  double trans_sum = 0.0, rot_sum = 0.0;
+  std::size_t end = 0;
+  for (std::size_t start = 0; start < n; ++start) {
+    end = std::max(end, start + 1);
+    while (end < n && dist[end] - dist[start] < config.segment_m) ++end;
+    if (end >= n) break;
+    const double length = dist[end] - dist[start];
+    const Eigen::Isometry3d d_ref = T_ref[start].inverse() * T_ref[end];
+    const Eigen::Isometry3d d_est = T_est[start].inverse() * T_est[end];
+    const Eigen::Isometry3d error = d_ref.inverse() * d_est;
+    trans_sum += error.translation().norm() / length;
+    rot_sum += rotation_angle_rad(error.linear()) * 180.0 / kPi / length;
+    ++result.rpe_segments;
+  }
+  if (result.rpe_segments > 0) {
+    result.rpe_trans_pct = 100.0 * trans_sum / static_cast<double>(result.rpe_segments);
+    result.rpe_rot_deg_per_m = rot_sum / static_cast<double>(result.rpe_segments);
+  }
+  return result;
+}
+
+}  // namespace earol::io

@@ -1,0 +1,65 @@
+#pragma once
+/// \file
+/// Scan-to-map data association and linearisation: for every deskewed scan point, the k
+/// nearest map points, a plane fit, the point-to-plane residual of EAROL Eq. (9) and its
+/// Jacobian row, summed into the 6 × 6 information HᵀWH and the vector HᵀWz that the
+/// iterated update consumes. A free function so that it is tested on its own.
+
+#include <cstdint>
+#include <vector>
+
+#include "earol/lio/coarse_layer.hpp"
+#include "earol/lio/config.hpp"
+#include "earol/lio/ieskf.hpp"
+#include "earol/lio/point_to_plane.hpp"
+#include "earol/mapping/voxel_map.hpp"
+
+namespace earol::lio {
+
+struct MatchOptions {
+  int num_neighbors = 5;
+  double max_neighbor_dist_m = 2.2;
+  double plane_thickness_m = 0.1;
+  double max_residual_m = 0.5;
+  bool mahalanobis = false;        ///< EAROL weighted residual, else 1/laser_point_cov
+  double laser_point_cov = 0.001;  ///< [m²]
+  double range_var_m2 = 4e-4;      ///< σ_r² of the LiDAR range [m²]
+  Vec3 lidar_origin_imu = Vec3::Zero();  ///< beam origin, for the range-noise direction
+
+  static MatchOptions from(const Config& c) {
+    MatchOptions o;
+    o.num_neighbors = c.num_neighbors;
+    o.max_neighbor_dist_m = c.max_neighbor_dist_m;
+    o.plane_thickness_m = c.plane_thickness_m;
+    o.max_residual_m = c.max_residual_m;
+    o.mahalanobis = c.mahalanobis_residuals;
+    o.laser_point_cov = c.laser_point_cov;
+    o.range_var_m2 = c.range_noise_std_m * c.range_noise_std_m;
+    o.lidar_origin_imu = c.T_imu_lidar.translation();
+    return o;
+  }
+};
+
+/// Planes found for the points at the last search, reused between iterations.
+struct MatchCache {
+  std::vector<PlaneFit> planes;
+  std::vector<std::uint8_t> ok;
+  std::vector<std::uint8_t> from_coarse;
+  mapping::NeighborBuffer neighbors;
+};
+
+struct MatchStats {
+  int matches = 0;
+  int coarse_matches = 0;
+  double mean_abs_residual_m = 0.0;
+};
+
+/// Linearises the point-to-plane residuals of `p_imu` (IMU frame, deskewed) at state x.
+/// With `research` the planes are searched again in `map` (and in `coarse`, if given, for
+/// points without fine neighbours); otherwise the cached planes are reused.
+MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& p_imu,
+                                    const mapping::VoxelHashMap& map, const CoarseLayer* coarse,
+                                    const MatchOptions& options, bool research,
+                                    MatchCache& cache, LinearizedMeasurement& lin);
+
+}  // namespace earol::lio

@@ -1,0 +1,123 @@
+#include "earol/lio/deskew.hpp"
+
+#include <algorithm>
+
+#include "earol/core/error.hpp"
+
+namespace earol::lio {
+
+Vec3 bezier_through(double t0, const Vec3& y0, double t1, const Vec3& y1, double t2,
+                    const Vec3& y2, double t) {
+  const double span = t2 - t0;
+  const double mu_m = (t1 - t0) / span;
+  const double mu = (t - t0) / span;
+  // Control point that makes B(μ_m) = y1: C = (y1 − (1−μ_m)² y0 − μ_m² y2) / (2 μ_m (1−μ_m)).
+  const Vec3 c = (y1 - (1.0 - mu_m) * (1.0 - mu_m) * y0 - mu_m * mu_m * y2) /
+                 (2.0 * mu_m * (1.0 - mu_m));
+  return (1.0 - mu) * (1.0 - mu) * y0 + 2.0 * mu * (1.0 - mu) * c + mu * mu * y2;
+}
+
+namespace {
+
+void push_node(std::vector<MotionNode>& nodes, double t, const Mat3& R, const Vec3& p,
+               const Vec3& v, const Vec3& omega, const Vec3& a_world) {
+  MotionNode n;
+  n.t_s = t;
+  n.R_world_imu = R;
+  n.p_world_imu = p;
+  n.v_world = v;
+  n.omega_imu = omega;
+  n.a_world = a_world;
+  nodes.push_back(n);
+}
+
+}  // namespace
+
+void build_motion_table(const std::vector<ImuSample>& imu, const NavState& x0, bool bezier,
+                        int substeps, std::vector<MotionNode>& nodes) {
+  EAROL_CHECK(imu.size() >= 2, "deskew needs at least two IMU samples, got " << imu.size());
+  nodes.clear();
+  Mat3 R = x0.R_world_imu;
+  Vec3 p = x0.p_world_imu;
+  Vec3 v = x0.v_world;
+  const std::size_t n = imu.size();
+  const bool use_bezier = bezier && n >= 3;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double t_a = imu[k].stamp_s;
+    const double t_b = imu[k + 1].stamp_s;
+    const double dt = t_b - t_a;
+    if (dt <= 0.0) continue;
+    if (!use_bezier) {
+      // FAST-LIO2: the mean of the interval's two samples, held constant.
+      const Vec3 omega = 0.5 * (imu[k].gyro_imu + imu[k + 1].gyro_imu) - x0.bias_gyro;
+      const Vec3 acc = 0.5 * (imu[k].acc_imu + imu[k + 1].acc_imu) - x0.bias_acc;
+      const Vec3 a_world = R * acc + x0.gravity_world;
+      push_node(nodes, t_a, R, p, v, omega, a_world);
+      p += v * dt + 0.5 * a_world * dt * dt;
+      v += a_world * dt;
+      R = so3::normalized(R * so3::exp(omega * dt));
+      continue;
+    }
+    // The triple this interval belongs to: (k0, k0+1, k0+2) with k0 even, the last triple
+    // shifted back when the count is odd, so that every sample is used.
+    std::size_t k0 = k - (k % 2);
+    if (k0 + 2 >= n) k0 = n - 3;
+    const ImuSample& s0 = imu[k0];
+    const ImuSample& s1 = imu[k0 + 1];
+    const ImuSample& s2 = imu[k0 + 2];
+    const double h = dt / substeps;
+    for (int s = 0; s < substeps; ++s) {
+      const double t0 = t_a + s * h;
+      const double tm = t0 + 0.5 * h;
+      const Vec3 omega =
+          bezier_through(s0.stamp_s, s0.gyro_imu, s1.stamp_s, s1.gyro_imu, s2.stamp_s,
+                         s2.gyro_imu, tm) - x0.bias_gyro;
+      const Vec3 acc = bezier_through(s0.stamp_s, s0.acc_imu, s1.stamp_s, s1.acc_imu,
+                                      s2.stamp_s, s2.acc_imu, tm) - x0.bias_acc;
+      // Midpoint rule: the specific force is rotated with the attitude at the step's middle.
+      const Mat3 R_mid = R * so3::exp(omega * (0.5 * h));
+      const Vec3 a_world = R_mid * acc + x0.gravity_world;
+      push_node(nodes, t0, R, p, v, omega, a_world);
+      p += v * h + 0.5 * a_world * h * h;
+      v += a_world * h;
+      R = so3::normalized(R * so3::exp(omega * h));
+    }
+  }
+  // Closing node at the last sample; it holds the last motion for extrapolation.
+  const Vec3 omega_last = nodes.empty() ? Vec3(imu.back().gyro_imu - x0.bias_gyro)
+                                        : nodes.back().omega_imu;
+  const Vec3 a_last = nodes.empty() ? Vec3(R * (imu.back().acc_imu - x0.bias_acc) +
+                                           x0.gravity_world)
+                                    : nodes.back().a_world;
+  push_node(nodes, imu.back().stamp_s, R, p, v, omega_last, a_last);
+}
+
+void pose_at(const std::vector<MotionNode>& nodes, double t_s, Mat3& R_world_imu,
+             Vec3& p_world_imu) {
+  EAROL_ASSERT(!nodes.empty());
+  // The last node with t_j ≤ t (the first node when t precedes the table).
+  auto it = std::upper_bound(nodes.begin(), nodes.end(), t_s,
+                             [](double t, const MotionNode& n) { return t < n.t_s; });
+  const MotionNode& n = (it == nodes.begin()) ? nodes.front() : *(it - 1);
+  const double dt = t_s - n.t_s;
+  R_world_imu = n.R_world_imu * so3::exp(n.omega_imu * dt);
+  p_world_imu = n.p_world_imu + n.v_world * dt + 0.5 * n.a_world * dt * dt;
+}
+
+void deskew_points(const std::vector<MotionNode>& nodes, double t_end_s,
+                   const std::vector<double>& t_s, std::vector<Vec3>& p_imu) {
+  EAROL_CHECK(t_s.size() == p_imu.size(), "deskew: " << t_s.size() << " stamps for "
+                                                     << p_imu.size() << " points");
+  Mat3 R_end;
+  Vec3 p_end;
+  pose_at(nodes, t_end_s, R_end, p_end);
+  const Mat3 R_end_T = R_end.transpose();
+  Mat3 R;
+  Vec3 p;
+  for (std::size_t i = 0; i < p_imu.size(); ++i) {
+    pose_at(nodes, t_s[i], R, p);
+    p_imu[i] = R_end_T * (R * p_imu[i] + p - p_end);
+  }
+}
+
+}  // namespace earol::lio

@@ -1,0 +1,156 @@
+#pragma once
+/// \file
+/// `YawPlanner`: perception-aware yaw planning of EAROL section V-B, and the two baselines of
+/// the paper's comparison. One call of `plan()` is one receding-horizon step:
+///
+///   sample layers along p(t) → yaw nodes over [−π, π) → node costs α(1 − H̄) + βT(ψ)
+///   → edge costs γE(ψ) with yaw-rate pruning → Dijkstra (or the equal layered DP)
+///   → C¹ spline ψ(t), ψ̇(t) anchored at the current yaw and yaw rate.
+///
+/// The cost is EAROL Eq. (cost) C = α ΣH_i − β T(ψ) − γ E(ψ), α + β + γ = 1, a reward to
+/// maximise; the search minimises the non-negative α(1 − H̄) + βT + γE per node/edge
+/// (PAPER-NOTES), which orders paths identically up to the constant α per layer.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "earol/core/target_estimate.hpp"
+#include "earol/core/trajectory.hpp"
+#include "earol/yaw/entropy_source.hpp"
+#include "earol/yaw/layered_graph.hpp"
+#include "earol/yaw/yaw_spline.hpp"
+
+namespace earol::yaw {
+
+/// How the yaw is chosen: the paper's planner, or one of the baselines.
+enum class YawMode {
+  kPerceptionAware,  ///< EAROL section V-B
+  kDifferential,     ///< yaw along the horizontal velocity (the paper's baseline)
+  kFaceTarget,       ///< yaw towards the predicted target
+};
+const char* to_string(YawMode mode);
+YawMode yaw_mode_from_string(const std::string& name);  ///< throws earol::Error when unknown
+
+enum class SearchAlgorithm { kLayeredDp, kDijkstra };
+
+/// The module's one configuration (STYLE.md 2).
+struct Config {
+  YawMode mode = YawMode::kPerceptionAware;
+  /// Both give the same optimum; Dijkstra (the paper's) is faster on the pruned graph since it
+  /// stops at the first settled goal. The unpruned fallback always uses the layered DP.
+  SearchAlgorithm search = SearchAlgorithm::kDijkstra;
+  int layers = 10;                  ///< layers along the trajectory in the horizon
+  double layer_dt_s = 0.2;          ///< time between layers [s] (horizon = layers · dt)
+  double yaw_resolution_deg = 5.0;  ///< node spacing in each layer [deg]; 360/res nodes
+  double max_yaw_rate_rads = 1.5;   ///< |ψ̇| limit of the output curve [rad/s]
+  bool prune = true;                ///< yaw-rate pruning of the graph (paper); off = full ring
+  double alpha = 0.3;               ///< exploration weight (paper's tracking run: 0.3)
+  double beta = 0.6;                ///< tracking weight (paper: 0.6)
+  double gamma = 0.1;               ///< yaw-energy weight (paper: 0.1)
+  double dead_zone_deg = 10.0;      ///< ψ_th of EAROL Eq. (T): no tracking cost inside [deg]
+  double max_target_age_s = 2.0;    ///< older target estimates are ignored [s]
+  double min_speed_mps = 0.3;       ///< differential baseline holds its yaw below this [m/s]
+
+  /// Number of yaw nodes per layer.
+  int yaw_count() const;
+  /// Largest yaw change between layers the search allows: (2/3)·ω_max·Δt (see yaw_spline.hpp,
+  /// the 2/3 keeps the C¹ output within ω_max) [rad].
+  double max_step_rad() const;
+  /// Empty when the configuration makes sense, else what is wrong (names the field).
+  std::string problem() const;
+  /// Throws earol::Error with `problem()` when it is not empty.
+  void validate() const;
+};
+
+/// What one receding-horizon step plans from.
+struct YawRequest {
+  const Trajectory* trajectory = nullptr;  ///< p(t); its start_time_s() maps caller time
+  double t_now_s = 0.0;                    ///< caller clock (same as TargetEstimate stamps) [s]
+  double yaw_rad = 0.0;                    ///< current yaw (anchor) [rad]
+  double yaw_rate_rads = 0.0;              ///< current yaw rate [rad/s]
+  const TargetEstimate* target = nullptr;  ///< optional; used when tracked and fresh
+  const SectorEntropySource* entropy = nullptr;  ///< optional; H̄ = 0 everywhere without it
+};
+
+struct YawPlan {
+  enum class Status {
+    kOk,
+    kFallbackUnpruned,  ///< the pruned graph had no path; the unpruned one did
+    kFallbackHold,      ///< no path at all (every reachable node infeasible): yaw held
+    kInvalidInput,      ///< bad config or request; `message` says what; yaw held if finite
+  };
+  Status status = Status::kInvalidInput;
+  std::string message;
+  double cost = 0.0;        ///< optimal Σ of α(1 − H̄) + βT + γE over the horizon
+  long nodes_expanded = 0;  ///< of the search that produced the plan (summed over fallbacks)
+  long edges_relaxed = 0;
+  int infeasible_nodes = 0;            ///< nodes whose entropy was not finite
+  std::vector<double> layer_times_s;   ///< L + 1 knot times, the anchor first [s]
+  std::vector<double> layer_yaws_rad;  ///< L + 1 knot yaws, wrapped, the anchor first [rad]
+  YawSpline spline;                    ///< ψ(t), ψ̇(t), ψ̈(t) through the unwrapped knots
+
+  bool usable() const { return !spline.empty(); }
+  YawSpline::Sample sample(double t_s) const { return spline.sample(t_s); }
+};
+
+const char* to_string(YawPlan::Status status);
+
+/// ψ(dx, dy) of EAROL Eq. (T) with the dead zone: the target's angle off the FOV centre
+/// (= body forward axis) from atan2 (PAPER-NOTES), 0 inside ±ψ_th [rad].
+double tracking_offset_rad(const Eigen::Vector3d& p_body_world, double yaw_rad,
+                           const Eigen::Vector3d& p_target_world, double dead_zone_rad);
+/// T(ψ) = (ψ(dx, dy)/π)² ∈ [0, 1] (EAROL Eq. (T)).
+inline double tracking_cost(double offset_rad) {
+  const double x = offset_rad / kPi;
+  return x * x;
+}
+/// E(ψ) = (ψ_t − ψ_{t−1})² with the wrapped difference (EAROL Eq. (E)) [rad²].
+inline double energy_cost(double yaw_rad, double previous_yaw_rad) {
+  const double d = angle_diff(yaw_rad, previous_yaw_rad);
+  return d * d;
+}
+
+class YawPlanner {
+ public:
+  explicit YawPlanner(const Config& config = Config{});
+
+  /// One receding-horizon step (see the file comment). Never throws on bad input: returns a
+  /// plan with Status::kInvalidInput and a message instead, holding the current yaw.
+  YawPlan plan(const YawRequest& request);
+  /// Same, into an existing plan (reuses its buffers: no allocation in steady state).
+  void plan(const YawRequest& request, YawPlan& out);
+
+  /// The paper calls α, β, γ dynamic coefficients: change them between calls. Returns the
+  /// problem (empty when accepted); rejected weights leave the old ones in place.
+  std::string set_weights(double alpha, double beta, double gamma);
+
+  const Config& config() const { return config_; }
+  /// The graph of the last perception-aware plan (for tests and benchmarks).
+  const LayeredYawGraph& last_graph() const { return graph_; }
+
+ private:
+  static bool request_ok(const YawRequest& request);
+  std::string check_request(const YawRequest& request) const;
+  void sample_layers(const YawRequest& request, YawPlan& out);
+  void build_graph(const YawRequest& request, YawPlan& out);
+  void search(YawPlan& out);
+  void plan_baseline(const YawRequest& request, YawPlan& out);
+  void finish(const YawRequest& request, YawPlan& out);
+  void hold(const YawRequest& request, YawPlan& out);
+
+  Config config_;
+  std::string config_problem_;  ///< config_.problem(), computed when the config is set
+  // Reused buffers (STYLE.md 10).
+  std::vector<Eigen::Vector3d> layer_p_world_;
+  std::vector<Eigen::Vector3d> layer_v_world_;
+  std::vector<double> grid_yaw_rad_;
+  std::vector<double> entropy_buffer_;
+  std::vector<double> knots_unwrapped_;
+  LayeredYawGraph graph_;
+  SearchWorkspace workspace_;
+  SearchResult result_;
+  bool target_active_ = false;
+};
+
+}  // namespace earol::yaw

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# sim_smoke.sh EXE OUT: a short closed-loop flight must write every output of the contract
+# (trajectories, summary.json with its fields) and keep the vehicle out of the walls.
+set -u
+exe=$1; out=$2
+rm -rf "$out"
+"$exe" sim --world maze --mission explore --seed 3 --out "$out" --max-time 12 --no-plots
+code=$?
+if [ "$code" != 0 ] && [ "$code" != 1 ]; then echo "earol sim exited with $code"; exit 1; fi
+for f in summary.json trajectory_estimated.tum trajectory_true.tum; do
+  [ -s "$out/$f" ] || { echo "missing $out/$f"; exit 1; }
+done
+/usr/bin/python3 - "$out/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+need = ["success", "collisions", "min_clearance_m", "ate_rmse_m", "z_drift_max_m",
+        "realtime_factor", "time_per_module"]
+missing = [k for k in need if k not in s]
+assert not missing, f"summary.json lacks {missing}"
+assert s["collisions"] == 0, f"collisions: {s['collisions']}"
+assert s["sim_time_s"] > 11.0, f"stopped early at {s['sim_time_s']} s: {s['end_reason']}"
+assert any("takeoff" in e["what"] for e in s["events"]), "never took off"
+assert s["ate_rmse_m"] < 0.5, f"ate {s['ate_rmse_m']}"
+print("ok:", {k: s[k] for k in need if k != "time_per_module"})
+PY

@@ -1,0 +1,194 @@
+// `earol eval` metrics against hand-computed values on small synthetic trajectory pairs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "earol/core/error.hpp"
+#include "earol/io/trajectory_eval.hpp"
+
+namespace {
+
+using earol::io::EvalConfig;
+using earol::io::TumPose;
+constexpr double kPi = 3.14159265358979323846;
+
+TumPose pose(double t, const Eigen::Vector3d& p, double yaw = 0.0) {
+  TumPose out;
+  out.stamp_s = t;
+  out.T.setIdentity();
+  out.T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  out.T.translation() = p;
+  return out;
+}
+
+Eigen::Isometry3d offset_transform() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(30.0 * kPi / 180.0, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(2.0 * kPi / 180.0, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(1.0, 2.0, 3.0);
+  return T;
+}
+
+TEST(TrajectoryEval, RigidOffsetHasZeroAteAndRpeButTiltShowsAsZDrift) {
+  // Reference: 10 m along y with a weave in x, flat. Estimate: the same path seen through a
+  // rigid offset with 2° of roll. Umeyama removes the offset entirely (ATE 0, RPE 0), but the
+  // first-pose position+yaw alignment keeps the roll: after 10 m along y the estimate has
+  // climbed Δy·sin 2° = 10·sin 2° = 0.348995 m (Rz does not change z; Rx(φ) maps y to
+  // z = y sin φ).
+  std::vector<TumPose> ref, est;
+  const Eigen::Isometry3d T = offset_transform();
+  for (int i = 0; i <= 100; ++i) {
+    const TumPose r =
+        pose(0.1 * i, Eigen::Vector3d(2.0 * std::sin(0.05 * i), 0.1 * i, 0.0), 0.01 * i);
+    TumPose e = r;
+    e.T = T * r.T;
+    ref.push_back(r);
+    est.push_back(e);
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref);
+  EXPECT_EQ(r.matched_poses, 101u);
+  EXPECT_LT(r.ate_rmse_m, 1e-9);
+  EXPECT_LT(r.ate_max_m, 1e-9);
+  EXPECT_NEAR(r.z_drift_max_m, 10.0 * std::sin(2.0 * kPi / 180.0), 1e-9);
+  EXPECT_GT(r.rpe_segments, 0u);
+  EXPECT_LT(r.rpe_trans_pct, 1e-9);
+  EXPECT_LT(r.rpe_rot_deg_per_m, 1e-9);
+  // The alignment found is the inverse of the offset.
+  EXPECT_LT((r.T_ref_est.matrix() - T.inverse().matrix()).norm(), 1e-9);
+}
+
+TEST(TrajectoryEval, AlternatingVerticalNoiseGivesItsAmplitudeAsAte) {
+  // 40 poses on a circle of radius 5 m with ±0.1 m of z noise alternating in sign. The noise
+  // has zero mean and is uncorrelated with the positions (Σ(−1)^k e^{ikθ} = 0), so the best
+  // rigid alignment is the identity: ATE rmse = max = 0.1 m. z drift after the first-pose
+  // alignment is |d_k − d_0| = 0.2 m at every odd k.
+  std::vector<TumPose> ref, est;
+  const int n = 40;
+  for (int k = 0; k < n; ++k) {
+    const double th = 2.0 * kPi * k / n;
+    const Eigen::Vector3d p(5.0 * std::cos(th), 5.0 * std::sin(th), 1.0);
+    ref.push_back(pose(0.1 * k, p));
+    est.push_back(pose(0.1 * k, p + Eigen::Vector3d(0, 0, (k % 2 == 0 ? 0.1 : -0.1))));
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref);
+  EXPECT_NEAR(r.ate_rmse_m, 0.1, 1e-12);
+  EXPECT_NEAR(r.ate_max_m, 0.1, 1e-12);
+  EXPECT_NEAR(r.ate_mean_m, 0.1, 1e-12);
+  EXPECT_NEAR(r.z_drift_max_m, 0.2, 1e-12);
+  EXPECT_LT((r.T_ref_est.matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+}
+
+TEST(TrajectoryEval, ScaleErrorGivesRpeInPercentAndAteByHand) {
+  // 20 m straight line sampled every 0.5 m; the estimate is 1 % too long. Every 10 m segment
+  // is then 0.1 m too long: RPE = 1 %, no rotation error. Rigid alignment can only shift the
+  // line: residuals 0.01·(x_k − x̄), so ATE rmse = 0.01·std(x) = 0.01·0.5·√((41²−1)/12) and
+  // max = 0.01·10 m.
+  std::vector<TumPose> ref, est;
+  for (int k = 0; k <= 40; ++k) {
+    ref.push_back(pose(0.1 * k, Eigen::Vector3d(0.5 * k, 0, 0)));
+    est.push_back(pose(0.1 * k, Eigen::Vector3d(1.01 * 0.5 * k, 0, 0)));
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref);
+  EXPECT_EQ(r.rpe_segments, 21u);  // starts at 0 … 10 m
+  EXPECT_NEAR(r.rpe_trans_pct, 1.0, 1e-9);
+  EXPECT_NEAR(r.rpe_rot_deg_per_m, 0.0, 1e-12);
+  EXPECT_NEAR(r.ate_rmse_m, 0.01 * 0.5 * std::sqrt((41.0 * 41.0 - 1.0) / 12.0), 1e-9);
+  EXPECT_NEAR(r.ate_max_m, 0.1, 1e-9);
+  EXPECT_NEAR(r.ref_length_m, 20.0, 1e-12);
+  // A 5 m segment gives the same percentage over more segments.
+  EvalConfig cfg;
+  cfg.segment_m = 5.0;
+  const auto r5 = earol::io::evaluate_trajectory(est, ref, cfg);
+  EXPECT_EQ(r5.rpe_segments, 31u);
+  EXPECT_NEAR(r5.rpe_trans_pct, 1.0, 1e-9);
+}
+
+TEST(TrajectoryEval, YawDriftGivesRpeRotationByHand) {
+  // Exact positions along x, heading drifting 1 mrad per 0.5 m step: each 10 m segment (20
+  // steps) accumulates 0.02 rad, i.e. 0.02·180/π / 10 deg/m. The translation error of the
+  // segment starting at step i is |R_z(−ψ_i)Δp − Δp| = 2·sin(ψ_i/2)·10 m.
+  std::vector<TumPose> ref, est;
+  for (int k = 0; k <= 40; ++k) {
+    ref.push_back(pose(0.1 * k, Eigen::Vector3d(0.5 * k, 0, 0)));
+    est.push_back(pose(0.1 * k, Eigen::Vector3d(0.5 * k, 0, 0), 0.001 * k));
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref);
+  ASSERT_EQ(r.rpe_segments, 21u);
+  EXPECT_NEAR(r.rpe_rot_deg_per_m, 0.02 * 180.0 / kPi / 10.0, 1e-9);
+  double pct = 0.0;
+  for (int i = 0; i <= 20; ++i) pct += 100.0 * 2.0 * std::sin(0.0005 * i) * 10.0 / 10.0;
+  EXPECT_NEAR(r.rpe_trans_pct, pct / 21.0, 1e-9);
+  EXPECT_NEAR(r.z_drift_max_m, 0.0, 1e-12);
+}
+
+TEST(TrajectoryEval, UmeyamaIsALocalMinimumOfTheAlignmentCost) {
+  // Independent check of the closed form: no small rigid perturbation lowers the cost.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Eigen::Vector3d> est, ref;
+  const Eigen::Isometry3d T = offset_transform();
+  for (int i = 0; i < 60; ++i) {
+    const Eigen::Vector3d p(3.0 * g(rng), 2.0 * g(rng), 0.5 * g(rng));
+    est.push_back(p);
+    ref.push_back(T * p + 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  }
+  const Eigen::Isometry3d A = earol::io::umeyama_se3(est, ref);
+  auto cost = [&](const Eigen::Isometry3d& X) {
+    double c = 0.0;
+    for (std::size_t i = 0; i < est.size(); ++i) c += (ref[i] - X * est[i]).squaredNorm();
+    return c;
+  };
+  const double c0 = cost(A);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d w = 1e-3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    const Eigen::Vector3d v = 1e-3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+    D.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    D.translation() = v;
+    EXPECT_GE(cost(D * A), c0 - 1e-12);
+  }
+  EXPECT_NEAR(A.linear().determinant(), 1.0, 1e-12);
+  EXPECT_LT((A.matrix() - T.matrix()).norm(), 0.05);
+}
+
+TEST(TrajectoryEval, AssociatesByNearestStampWithinTolerance) {
+  std::vector<TumPose> ref, est;
+  for (int k = 0; k < 10; ++k) ref.push_back(pose(1.0 * k, Eigen::Vector3d(k, 0, 0)));
+  // 0.004 s off: matched; 0.3 s off: not; two estimates near one reference: matched once.
+  est = {pose(0.004, {0, 0, 0}), pose(1.3, {1, 0, 0}), pose(2.0, {2, 0, 0}), pose(2.003, {2, 0, 0}),
+         pose(4.996, {5, 0, 0})};
+  const auto pairs = earol::io::associate_poses(est, ref, 0.01);
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(pairs[0], std::make_pair(std::size_t{0}, std::size_t{0}));
+  EXPECT_EQ(pairs[1], std::make_pair(std::size_t{2}, std::size_t{2}));
+  EXPECT_EQ(pairs[2], std::make_pair(std::size_t{4}, std::size_t{5}));
+  EvalConfig wide;
+  wide.max_dt_s = 0.5;
+  EXPECT_EQ(earol::io::associate_poses(est, ref, wide.max_dt_s).size(), 4u);
+}
+
+TEST(TrajectoryEval, BadInputIsAnError) {
+  std::vector<TumPose> ref, est;
+  for (int k = 0; k < 5; ++k) ref.push_back(pose(k, Eigen::Vector3d(k, 0, 0)));
+  est = {pose(0.0, {0, 0, 0}), pose(10.0, {1, 0, 0})};  // only one match
+  try {
+    earol::io::evaluate_trajectory(est, ref);
+    ADD_FAILURE() << "expected an error";
+  } catch (const earol::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("only 1 pose"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(earol::io::evaluate_trajectory({}, ref), earol::Error);
+  std::vector<TumPose> unsorted = ref;
+  std::swap(unsorted[1], unsorted[2]);
+  EXPECT_THROW(earol::io::evaluate_trajectory(unsorted, ref), earol::Error);
+  std::vector<TumPose> nan = ref;
+  nan[2].T.translation().y() = std::nan("");
+  EXPECT_THROW(earol::io::evaluate_trajectory(nan, ref), earol::Error);
+  EvalConfig bad;
+  bad.segment_m = 0.0;
+  EXPECT_THROW(earol::io::evaluate_trajectory(ref, ref, bad), earol::Error);
+}
+
+}  // namespace

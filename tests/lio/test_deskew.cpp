@@ -1,0 +1,118 @@
+// Deskew: the Bézier curve reproduces a quadratic angular-rate profile exactly, and both
+// motion tables undo the motion of points seen from a moving sensor.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "earol/lio/deskew.hpp"
+
+namespace earol::lio {
+namespace {
+
+Vec3 quadratic_rate(double t) {
+  return Vec3(0.2 + 1.5 * t - 4.0 * t * t, -0.5 + 3.0 * t * t, 0.8 - 2.0 * t + 6.0 * t * t);
+}
+
+TEST(Bezier, ReproducesQuadraticRateExactly) {
+  // Unequal spacing too: the control point is chosen for the actual middle time.
+  for (const double tm : {0.005, 0.0061}) {
+    const double t0 = 0.0, t2 = 0.01;
+    for (int i = 0; i <= 20; ++i) {
+      const double t = t0 + (t2 - t0) * i / 20.0;
+      const Vec3 b = bezier_through(t0, quadratic_rate(t0), tm, quadratic_rate(tm), t2,
+                                    quadratic_rate(t2), t);
+      EXPECT_LT((b - quadratic_rate(t)).norm(), 1e-12) << "t = " << t;
+    }
+  }
+  // The piecewise-constant baseline cannot: its held mean differs from the midpoint rate.
+  const Vec3 mean = 0.5 * (quadratic_rate(0.0) + quadratic_rate(0.01));
+  EXPECT_GT((mean - quadratic_rate(0.005)).norm(), 1e-5);
+}
+
+/// Samples of a motion with quadratic yaw rate about z, at rest in translation.
+std::vector<ImuSample> quadratic_yaw_imu(double t_end, double dt, const Vec3& g) {
+  std::vector<ImuSample> imu;
+  for (double t = 0.0; t <= t_end + 1e-9; t += dt) {
+    ImuSample s;
+    s.stamp_s = t;
+    s.gyro_imu = Vec3(0.0, 0.0, 2.0 + 30.0 * t - 200.0 * t * t);
+    s.acc_imu = -g;  // level, so the specific force is −g in the IMU frame
+    imu.push_back(s);
+  }
+  return imu;
+}
+
+double yaw_integral(double t) { return 2.0 * t + 15.0 * t * t - 200.0 / 3.0 * t * t * t; }
+
+TEST(Bezier, RotationFollowsQuadraticYawRate) {
+  const Vec3 g(0.0, 0.0, -9.81);
+  const std::vector<ImuSample> imu = quadratic_yaw_imu(0.1, 0.005, g);
+  NavState x0;
+  x0.gravity_world = g;
+  std::vector<MotionNode> bezier, constant;
+  build_motion_table(imu, x0, true, 8, bezier);
+  build_motion_table(imu, x0, false, 1, constant);
+  double err_bezier = 0.0, err_const = 0.0;
+  for (double t = 0.0; t <= 0.1; t += 0.0013) {
+    Mat3 R;
+    Vec3 p;
+    const double truth = yaw_integral(t);
+    pose_at(bezier, t, R, p);
+    err_bezier = std::max(err_bezier, std::abs(so3::log(R).z() - truth));
+    EXPECT_LT(p.norm(), 1e-9);
+    pose_at(constant, t, R, p);
+    err_const = std::max(err_const, std::abs(so3::log(R).z() - truth));
+  }
+  // Midpoint integration of the exact rate: error O(h²·ω'') per step, far below the baseline.
+  EXPECT_LT(err_bezier, 2e-5);
+  EXPECT_LT(err_bezier, 0.2 * err_const);
+}
+
+TEST(Deskew, UndoesConstantMotion) {
+  // The sensor moves at constant velocity and yaw rate; a static world point seen at time τ
+  // must map to where the sensor at the end time sees it.
+  const Vec3 g(0.0, 0.0, -9.81);
+  const Vec3 v(2.0, -1.0, 0.3);
+  const double w = 1.2;
+  std::vector<ImuSample> imu;
+  for (double t = 0.0; t <= 0.1 + 1e-9; t += 0.005) {
+    ImuSample s;
+    s.stamp_s = t;
+    s.gyro_imu = Vec3(0.0, 0.0, w);
+    // Constant world velocity with zero acceleration: the specific force is −g in the IMU
+    // frame at every attitude, since the rotation is about the gravity axis.
+    s.acc_imu = -g;
+    imu.push_back(s);
+  }
+  NavState x0;
+  x0.v_world = v;
+  x0.gravity_world = g;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-10.0, 10.0), ut(0.0, 0.1);
+  for (const bool bezier : {false, true}) {
+    std::vector<MotionNode> nodes;
+    build_motion_table(imu, x0, bezier, 4, nodes);
+    std::vector<Vec3> pts;
+    std::vector<double> ts;
+    std::vector<Vec3> world;
+    for (int i = 0; i < 200; ++i) {
+      const Vec3 pw(u(rng), u(rng), u(rng));
+      const double t = ut(rng);
+      const Mat3 R = so3::rot_z(w * t);
+      const Vec3 p = v * t;
+      pts.push_back(R.transpose() * (pw - p));
+      ts.push_back(t);
+      world.push_back(pw);
+    }
+    deskew_points(nodes, 0.1, ts, pts);
+    const Mat3 R_end = so3::rot_z(w * 0.1);
+    const Vec3 p_end = v * 0.1;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      EXPECT_LT((pts[i] - R_end.transpose() * (world[i] - p_end)).norm(), 1e-6)
+          << (bezier ? "bezier" : "constant");
+    }
+  }
+}
+
+}  // namespace
+}  // namespace earol::lio

@@ -1,0 +1,102 @@
+// The iterated update against the closed-form Kalman update on a linear measurement, the
+// prior term, and the honest posterior under damping.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "earol/lio/ieskf.hpp"
+
+namespace earol::lio {
+namespace {
+
+TEST(Ieskf, LinearPositionMeasurementEqualsKalmanUpdate) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  NavState x;
+  x.p_world_imu = Vec3(1.0, 2.0, 3.0);
+  x.v_world = Vec3(0.5, 0.0, -0.2);
+  Eigen::Matrix<double, 18, 18> A = Eigen::Matrix<double, 18, 18>::Random();
+  Mat18 P = 0.01 * (A * A.transpose()) + 0.01 * Mat18::Identity();
+  // Attitude uncorrelated with the rest, so the update leaves it at δθ = 0 and J^κ = I: then
+  // the iterated update must equal the Kalman update exactly (with δθ ≠ 0 it differs by the
+  // Jr(δθ) re-projection of the prior, which is the point of the IESKF).
+  const Mat3 P_rr = P.block<3, 3>(kR, kR);
+  P.middleRows<3>(kR).setZero();
+  P.middleCols<3>(kR).setZero();
+  P.block<3, 3>(kR, kR) = P_rr;
+  const Vec3 z_meas(1.3, 1.8, 3.1);
+  const double w = 50.0;  // 1/σ²
+  // Closed form: H = [I 0 ...], R = I/w.
+  Eigen::Matrix<double, 3, 18> H = Eigen::Matrix<double, 3, 18>::Zero();
+  H.leftCols<3>().setIdentity();
+  const Eigen::Matrix3d S = H * P * H.transpose() + Mat3::Identity() / w;
+  const Eigen::Matrix<double, 18, 3> K = P * H.transpose() * S.inverse();
+  const Vec18 dx = K * (z_meas - x.p_world_imu);
+  const Mat18 P_kf = (Mat18::Identity() - K * H) * P;
+
+  NavState xi = x;
+  Mat18 Pi = P;
+  auto measure = [&](const NavState& s, LinearizedMeasurement& lin) {
+    // r = p − z, J = [I 0]: three residual rows summed into HᵀWH, HᵀWz.
+    for (int k = 0; k < 3; ++k) {
+      Vec6 J = Vec6::Zero();
+      J(k) = 1.0;
+      const double r = s.p_world_imu(k) - z_meas(k);
+      lin.HtWH += w * J * J.transpose();
+      lin.HtWz += w * r * J;
+    }
+    lin.num_matches = 3;
+    return true;
+  };
+  const IeskfResult res =
+      iterated_update(xi, Pi, 5, 1e-10, 1, measure, [](const LinearizedMeasurement&) {
+        return Mat6::Zero();
+      });
+  EXPECT_EQ(res.status, IeskfResult::Status::kConverged);
+  EXPECT_LT((xi.boxminus(x) - dx).norm(), 1e-9);
+  EXPECT_LT((Pi - P_kf).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Ieskf, DampingSlowsTheStepButNotTheCovariance) {
+  NavState x;
+  Mat18 P = Mat18::Identity() * 0.1;
+  auto measure = [&](const NavState& s, LinearizedMeasurement& lin) {
+    Vec6 J = Vec6::Zero();
+    J(0) = 1.0;
+    lin.HtWH += 100.0 * J * J.transpose();
+    lin.HtWz += 100.0 * (s.p_world_imu.x() - 1.0) * J;
+    lin.num_matches = 10;
+    return true;
+  };
+  NavState x_free = x, x_damped = x;
+  Mat18 P_free = P, P_damped = P;
+  iterated_update(x_free, P_free, 1, 1e-12, 1, measure,
+                  [](const LinearizedMeasurement&) { return Mat6::Zero(); });
+  iterated_update(x_damped, P_damped, 1, 1e-12, 1, measure, [](const LinearizedMeasurement&) {
+    Mat6 D = Mat6::Zero();
+    D(0, 0) = 1000.0;
+    return D;
+  });
+  EXPECT_GT(x_free.p_world_imu.x(), 0.9);
+  EXPECT_LT(x_damped.p_world_imu.x(), 0.2 * x_free.p_world_imu.x());
+  EXPECT_LT((P_free - P_damped).norm(), 1e-12);  // posterior from the undamped information
+}
+
+TEST(Ieskf, TooFewMatchesLeavesThePrior) {
+  NavState x;
+  x.p_world_imu = Vec3(1, 2, 3);
+  Mat18 P = Mat18::Identity();
+  const IeskfResult r = iterated_update(
+      x, P, 4, 1e-6, 20,
+      [](const NavState&, LinearizedMeasurement& lin) {
+        lin.num_matches = 5;
+        return true;
+      },
+      [](const LinearizedMeasurement&) { return Mat6::Zero(); });
+  EXPECT_EQ(r.status, IeskfResult::Status::kTooFewMatches);
+  EXPECT_EQ(x.p_world_imu, Vec3(1, 2, 3));
+  EXPECT_EQ(P, Mat18::Identity());
+}
+
+}  // namespace
+}  // namespace earol::lio

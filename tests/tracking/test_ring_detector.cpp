@@ -1,0 +1,154 @@
+// RingDetector on synthetic ring scans (closed-form geometry) and bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "earol/core/error.hpp"
+#include "earol/tracking/ring_detector.hpp"
+
+namespace et = earol::tracking;
+using Eigen::Vector3d;
+
+namespace {
+
+/// A synthetic scan: ground plane, a wall, a chassis box and (optionally) the ring — a band of
+/// outer radius 0.5 m, radial thickness 3 cm and width 8 cm along its axis — sampled where a
+/// sensor at `origin` sees it (front face towards the sensor, outer surface facing it).
+std::vector<Vector3d> synthetic_scan(std::mt19937& rng, const Vector3d& origin, const Vector3d& center,
+                                     const Vector3d& axis_in, bool with_ring, int ring_points = 250) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::vector<Vector3d> pts;
+  // Ground z = 0 around the sensor.
+  for (int i = 0; i < 3000; ++i) pts.emplace_back(origin.x() + 16 * (u01(rng) - 0.5), origin.y() + 16 * (u01(rng) - 0.5), noise(rng));
+  // A wall at x = origin.x − 4.
+  for (int i = 0; i < 1500; ++i) pts.emplace_back(origin.x() - 4.0 + noise(rng), origin.y() + 10 * (u01(rng) - 0.5), 2.5 * u01(rng));
+  // The chassis under the ring.
+  const Vector3d chassis = Vector3d(center.x(), center.y(), 0.15);
+  for (int i = 0; i < 150; ++i)
+    pts.push_back(chassis + Vector3d(0.6 * (u01(rng) - 0.5), 0.45 * (u01(rng) - 0.5), 0.3 * (u01(rng) - 0.5)));
+  if (!with_ring) return pts;
+  Vector3d axis = axis_in.normalized();
+  if (axis.dot(origin - center) < 0.0) axis = -axis;  // towards the sensor
+  const Vector3d a = std::abs(axis.z()) < 0.9 ? Vector3d::UnitZ() : Vector3d::UnitX();
+  const Vector3d e1 = axis.cross(a).normalized(), e2 = axis.cross(e1);
+  int made = 0;
+  while (made < ring_points) {
+    const double th = 2.0 * M_PI * u01(rng);
+    const Vector3d radial = std::cos(th) * e1 + std::sin(th) * e2;
+    Vector3d p;
+    const Vector3d view = (origin - center).normalized();
+    // Choose the surface by its projected area: front face (radial width 3 cm, |cos| of the
+    // view to the axis) or outer surface (band 8 cm, where it faces the sensor).
+    const double face_w = 0.03 * std::abs(view.dot(axis));
+    const double outer_w = 0.08 * std::max(0.0, view.dot(radial));
+    if (u01(rng) * (face_w + outer_w) < face_w) {
+      p = center + 0.04 * axis + (0.47 + 0.03 * u01(rng)) * radial;
+    } else {
+      if (outer_w <= 0.0) continue;
+      p = center + 0.5 * radial + 0.08 * (u01(rng) - 0.5) * axis;
+    }
+    pts.push_back(p + Vector3d(noise(rng), noise(rng), noise(rng)));
+    ++made;
+  }
+  return pts;
+}
+
+}  // namespace
+
+TEST(RingDetector, RefineCircleRecoversAKnownCircle) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  const Vector3d c(1.0, -2.0, 1.3), n = Vector3d(0.3, 1.0, 0.1).normalized();
+  const Vector3d e1 = n.cross(Vector3d::UnitZ()).normalized(), e2 = n.cross(e1);
+  std::vector<Vector3d> pts;
+  for (int i = 0; i < 200; ++i) {
+    const double th = 0.2 + 4.0 * i / 200.0;  // a 230° arc
+    pts.push_back(c + 0.5 * (std::cos(th) * e1 + std::sin(th) * e2) + Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  Vector3d c0 = c + Vector3d(0.05, -0.04, 0.03), n0 = (n + Vector3d(0.1, 0.0, -0.1)).normalized();
+  double r0 = 0.45;
+  const double rms = et::refine_circle(pts, c0, n0, r0, 20);
+  EXPECT_LT((c0 - c).norm(), 0.003);
+  EXPECT_GT(std::abs(n0.dot(n)), std::cos(0.01));
+  EXPECT_NEAR(r0, 0.5, 0.002);
+  EXPECT_NEAR(rms, 0.003 * std::sqrt(2.0), 0.002);  // two noise components orthogonal to the circle
+  EXPECT_NEAR(et::point_to_circle_distance(c + 0.5 * e1, c, n, 0.5), 0.0, 1e-12);
+  EXPECT_NEAR(et::point_to_circle_distance(c + 0.1 * n, c, n, 0.5), std::hypot(0.1, 0.5), 1e-12);
+}
+
+TEST(RingDetector, FindsSyntheticRingsAtRandomPoses) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const et::RingDetector detector;
+  int detected = 0;
+  std::vector<double> errors;
+  const int trials = 30;
+  for (int t = 0; t < trials; ++t) {
+    const Vector3d origin(0.0, 0.0, 1.0);
+    const double range = 1.5 + 3.5 * u01(rng), bearing = 2.0 * M_PI * u01(rng);
+    const Vector3d center(range * std::cos(bearing), range * std::sin(bearing), 1.3);
+    const double yaw = M_PI * u01(rng);
+    const Vector3d axis(std::cos(yaw), std::sin(yaw), 0.0);  // horizontal axis: a vertical ring
+    const int ring_points = 40 + static_cast<int>(200 * u01(rng));
+    const auto scan = synthetic_scan(rng, origin, center, axis, true, ring_points);
+    const et::RingDetectionResult r = detector.detect(scan, origin);
+    if (!r.detected()) continue;
+    const et::RingDetection& d = r.rings.front();
+    if ((d.center_world - center).norm() > 0.2) continue;
+    ++detected;
+    errors.push_back((d.center_world - center).norm());
+    EXPECT_GT(std::abs(d.normal_world.dot(axis)), std::cos(0.1)) << "trial " << t;
+    EXPECT_NEAR(d.radius_m, 0.49, 0.03);
+    EXPECT_GT(d.normal_world.dot(origin - d.center_world), 0.0);  // faces the sensor
+  }
+  EXPECT_GE(detected, 0.9 * trials);
+  std::sort(errors.begin(), errors.end());
+  ASSERT_FALSE(errors.empty());
+  EXPECT_LT(errors[errors.size() / 2], 0.03) << "median centre error";
+}
+
+TEST(RingDetector, NoRingNoDetection) {
+  std::mt19937 rng(9);
+  const et::RingDetector detector;
+  int false_positives = 0;
+  for (int t = 0; t < 10; ++t) {
+    const auto scan = synthetic_scan(rng, Vector3d(0, 0, 1), Vector3d(2.0, 1.0, 1.3), Vector3d::UnitX(), false);
+    const et::RingDetectionResult r = detector.detect(scan, Vector3d(0, 0, 1));
+    false_positives += r.detected();
+    EXPECT_FALSE(r.message.empty() && !r.detected());
+  }
+  EXPECT_EQ(false_positives, 0);
+}
+
+TEST(RingDetector, RegionOfInterestAndBadInput) {
+  std::mt19937 rng(3);
+  const et::RingDetector detector;
+  const Vector3d origin(0, 0, 1), center(3.0, 0.5, 1.3);
+  const auto scan = synthetic_scan(rng, origin, center, Vector3d::UnitY(), true);
+  et::RegionOfInterest roi{center + Vector3d(0.2, 0.0, 0.0), 1.5};
+  EXPECT_TRUE(detector.detect(scan, origin, roi).detected());
+  roi.center_world = Vector3d(-3.0, -3.0, 1.0);
+  EXPECT_FALSE(detector.detect(scan, origin, roi).detected());
+
+  EXPECT_EQ(detector.detect({}, origin).status, et::RingDetectionResult::Status::kEmptyScan);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(detector.detect(scan, Vector3d(nan, 0, 0)).status, et::RingDetectionResult::Status::kInvalidOrigin);
+  const et::RingDetectionResult all_nan = detector.detect({Vector3d(nan, 0, 0), Vector3d(0, nan, 0)}, origin);
+  EXPECT_EQ(all_nan.status, et::RingDetectionResult::Status::kNoValidPoints);
+  EXPECT_EQ(all_nan.points_non_finite, 2);
+  std::vector<Vector3d> with_nans = scan;
+  for (int i = 0; i < 100; ++i) with_nans.emplace_back(nan, 1.0, 1.0);
+  const et::RingDetectionResult r = detector.detect(with_nans, origin);
+  EXPECT_TRUE(r.detected());
+  EXPECT_EQ(r.points_non_finite, 100);
+
+  et::RingDetectorConfig bad;
+  bad.radius_tolerance_m = 0.6;
+  EXPECT_THROW(et::RingDetector{bad}, earol::Error);
+}

@@ -1,0 +1,1 @@
+earol_add_tests_from_glob(traj LIBS earol::traj)

@@ -1,0 +1,77 @@
+// A receding-horizon step allocates nothing once the planner's buffers have grown (STYLE.md 10).
+// This executable replaces the global operator new to count allocations.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "earol/yaw/yaw_planner.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+class Ripple final : public earol::yaw::SectorEntropySource {
+ public:
+  double sector_entropy(const Eigen::Vector3d& p, double yaw) const override {
+    return 0.5 + 0.5 * std::sin(3.0 * yaw + p.x());
+  }
+  double max_sector_entropy() const override { return 1.0; }
+};
+
+TEST(NoAllocation, TheCounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto* v = new std::vector<int>(100);
+  EXPECT_GE(g_allocations.load() - before, 2);  // the vector and its storage
+  delete v;
+}
+
+TEST(NoAllocation, SteadyStatePlanningDoesNotAllocate) {
+  for (const auto mode :
+       {earol::yaw::YawMode::kPerceptionAware, earol::yaw::YawMode::kDifferential}) {
+    for (const auto search :
+         {earol::yaw::SearchAlgorithm::kDijkstra, earol::yaw::SearchAlgorithm::kLayeredDp}) {
+      earol::yaw::Config cfg;
+      cfg.mode = mode;
+      cfg.search = search;
+      earol::yaw::YawPlanner planner(cfg);
+      const earol::Trajectory traj =
+          earol::Trajectory::rest_to_rest(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(4, 2, 1), 5.0);
+      earol::TargetEstimate target;
+      target.p_world = Eigen::Vector3d(3, -2, 0.5);
+      target.v_world = Eigen::Vector3d(0.3, 0.4, 0);
+      target.tracked = true;
+      const Ripple entropy;
+      earol::yaw::YawRequest req;
+      req.trajectory = &traj;
+      req.target = &target;
+      req.entropy = &entropy;
+      earol::yaw::YawPlan plan;
+      planner.plan(req, plan);  // grows the buffers
+      ASSERT_EQ(plan.status, earol::yaw::YawPlan::Status::kOk);
+      const long before = g_allocations.load();
+      for (int step = 1; step <= 20; ++step) {
+        req.t_now_s = 0.1 * step;
+        req.yaw_rad = plan.sample(req.t_now_s).yaw_rad;
+        req.yaw_rate_rads = plan.sample(req.t_now_s).yaw_rate_rads;
+        planner.plan(req, plan);
+      }
+      EXPECT_EQ(g_allocations.load() - before, 0) << earol::yaw::to_string(mode);
+      EXPECT_EQ(plan.status, earol::yaw::YawPlan::Status::kOk);
+    }
+  }
+}
+
+}  // namespace
