@@ -549,7 +549,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (flying_mission && have_plan) {
         const double tau = t - plan.trajectory.start_time_s();
         const Eigen::Vector3d goal = goals[goal_index];
-        if ((p_est - goal).norm() < 0.3 && estimate.v_world.norm() < 0.5) {
+        if (!mission_complete && (p_est - goal).norm() < 0.3 && estimate.v_world.norm() < 0.5) {
           ++summary.goals_reached;
           event(t, "goal " + std::to_string(goal_index + 1) + " reached");
           if (goal_index + 1 < goals.size()) {
@@ -557,6 +557,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             have_plan = false;
           } else {
             mission_complete = true;
+            // Track and Search have no "mission complete" row: land from there directly.
+            if (out.mode != nmpc::FlightMode::kMission) land_requested = true;
           }
         }
         last_reference_s = t;
