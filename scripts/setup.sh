@@ -42,7 +42,7 @@ if [ ${#missing[@]} -gt 0 ]; then
     SUDO=""
   fi
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
 build_type=${EAROL_BUILD_TYPE:-Release}

@@ -440,7 +440,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           const auto roi = ring_tracker.region_of_interest(t);
           const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi);
           ring_tracker.update(t, det);
-          target_estimate = ring_tracker.estimate();
+          // Keep the last confirmed estimate: the yaw planner predicts it forward and drops it
+          // itself once it is older than its max_target_age_s.
+          if (ring_tracker.estimate().tracked) target_estimate = ring_tracker.estimate();
         }
       }
       // 10 Hz logs: estimated and true body poses, global entropy.
@@ -476,7 +478,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       in.mission_requested = true;
       in.mission_complete = mission_complete;
       in.land_requested = land_requested;
-      in.target_visible = target && target_estimate.tracked;
+      in.target_visible = target && ring_tracker.estimate().tracked;
       const nmpc::FsmOutput out = fsm.update(in);
       if (out.changed) {
         event(t, std::string("fsm: ") + nmpc::to_string(out.previous) + " -> " +
@@ -570,7 +572,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           req.t_now_s = t;
           req.yaw_rad = yaw_est;
           req.yaw_rate_rads = estimate.omega_body.z();
-          req.target = target && target_estimate.tracked ? &target_estimate : nullptr;
+          req.target = target && target_estimate.tracked ? &target_estimate : nullptr;  // age-checked by the planner
           req.entropy = &entropy_source;
           yaw_planner.plan(req, yaw_plan);
           if (yaw_plan.usable()) {
