@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -16,6 +17,15 @@ CLI::App* subcommand_group(CLI::App& app, const std::string& name, const std::st
   CLI::App* group = app.add_subcommand(name, description);
   group->require_subcommand(1);
   return group;
+}
+
+double percentile(std::vector<double> samples, double q) {
+  if (samples.empty()) return 0.0;
+  std::sort(samples.begin(), samples.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(samples.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const std::size_t j = std::min(i + 1, samples.size() - 1);
+  return samples[i] + (pos - static_cast<double>(i)) * (samples[j] - samples[i]);
 }
 
 void write_json(const std::string& path, const nlohmann::json& value) {

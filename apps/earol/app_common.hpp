@@ -7,6 +7,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace earol::app {
 
@@ -25,6 +26,11 @@ struct CommandRunner {
 /// The shared parent of grouped subcommands (`earol bench <x>`): created on first use, so
 /// each cmd_bench_<x>.cpp adds its own child without knowing the others.
 CLI::App* subcommand_group(CLI::App& app, const std::string& name, const std::string& description);
+
+/// The q-quantile (q in [0, 1]) of `samples`, interpolating linearly between order statistics
+/// (numpy's default); 0 for no samples. median(v) = percentile(v, 0.5).
+double percentile(std::vector<double> samples, double q);
+inline double median(std::vector<double> samples) { return percentile(std::move(samples), 0.5); }
 
 /// Write one JSON object to `path` (pretty-printed); throws earol::Error when it cannot.
 void write_json(const std::string& path, const nlohmann::json& value);

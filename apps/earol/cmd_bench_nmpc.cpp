@@ -52,13 +52,6 @@ double thread_cpu_ms() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
-  return v[i];
-}
-
 nlohmann::json run_case(const Case& c, nmpc::Controller& controller, const PlatformParams& pf,
                         const BenchOptions& opt) {
   sim::QuadrotorConfig qc;
