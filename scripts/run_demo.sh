@@ -6,10 +6,13 @@ cd "$(dirname "$0")/.."
 out=${1:-demo_out}
 mkdir -p "$out"
 if build/bin/earol --help | grep -q '^ *sim'; then
-  build/bin/earol sim --world maze --mission explore --seed 1 --out "$out"
+  # benchmarks/RESULTS.md lists the outcome of every seed. A failed
+  # mission still writes all outputs; the exit code says whether it succeeded.
+  build/bin/earol sim --world maze --mission explore --seed 1 --out "$out" || code=$?
 else
   # Until the closed-loop flight lands: validate the platform and walk through the core types.
   build/bin/earol config check config/platform.yaml
   build/bin/example_trajectory
 fi
 echo "demo: outputs in $out/"
+exit "${code:-0}"

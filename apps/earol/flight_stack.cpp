@@ -286,6 +286,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   // --- Odometry, maps, tracker, planners, controller, supervisor ---
   lio::Odometry odometry(lio_config_for(vehicle, info.start_yaw_rad));
   const bool use_lio = cfg.estimator == "lio";
+  // The odometry starts at its own origin with the configured yaw; the mission frame is the
+  // world, in which the drone knows its take-off point (as a real mission is given relative to
+  // the launch site). T_world_odom maps odometry poses and points into the mission frame.
+  const Eigen::Vector3d p_world_odom = s0.p_world;
+  auto odometry_in_world = [&]() {
+    OdometryState st = odometry.state();
+    st.T_world_body.pretranslate(p_world_odom);
+    return st;
+  };
 
   mapping::OccupancyGridConfig local_cfg;
   local_cfg.resolution_m = 0.1;
@@ -336,6 +345,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   summary.goals_total = static_cast<int>(goals.size());
   std::size_t goal_index = 0;
   const double plan_band_m = 0.35;  // the planner stays within ±this of the goal altitude [m]
+  const double ceiling_z_m = goals.front().z() + traj_cfg.clearance_m + 0.1;  // virtual ceiling [m]
   traj::PlanResult plan;          // current trajectory of the mission (time base: sim clock)
   bool have_plan = false;
   Trajectory hold_traj;           // takeoff / hover / land reference
@@ -403,15 +413,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (!dropout && use_lio) {
         ScopedTimer timer(summary.timing["lio_update"]);
         odometry.push_scan(scan);
-        const OdometryState after = odometry.state();
+        const OdometryState after = odometry_in_world();
         if (after.health == OdometryHealth::kDegenerate) ++summary.degenerate_scans;
       }
       // World points for the maps: the odometry's registered scan (or the true pose).
       scan_world.clear();
       Eigen::Vector3d origin_world;
       if (use_lio && odometry.initialized()) {
-        for (const auto& p : odometry.last_scan_world()) scan_world.push_back(p);
-        const OdometryState now = odometry.state();
+        for (const auto& p : odometry.last_scan_world()) scan_world.push_back(p + p_world_odom);
+        const OdometryState now = odometry_in_world();
         origin_world = (now.T_world_body * T_body_lidar).translation();
       } else if (!use_lio) {
         const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
@@ -424,6 +434,12 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             ScopedTimer timer(summary.timing["maps_occupancy"]);
             local_grid.recenter(origin_world);
             local_grid.insert_scan(origin_world, scan_world);
+            // A virtual ceiling above the flight band: the cropped LiDAR never sees the wall
+            // tops, so without it the optimizer escapes walls upwards into unknown space.
+            const Eigen::Vector3d wmin = local_grid.window_min_world(), wmax = local_grid.window_max_world();
+            local_grid.set_box(Eigen::Vector3d(wmin.x(), wmin.y(), ceiling_z_m),
+                               Eigen::Vector3d(wmax.x(), wmax.y(), ceiling_z_m + 0.25),
+                               mapping::CellState::kOccupied);
             global_grid.insert_scan(origin_world, scan_world);
           }
           {
@@ -447,7 +463,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       }
       // 10 Hz logs: estimated and true body poses, global entropy.
       if (use_lio ? odometry.initialized() : true) {
-        const OdometryState est = use_lio ? odometry.state() : OdometryState{};
+        const OdometryState est = use_lio ? odometry_in_world() : OdometryState{};
         log.estimated.push_back({t, use_lio ? est.T_world_body : T_world_body_true});
         log.ground_truth.push_back({t, T_world_body_true});
       }
@@ -460,7 +476,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     // --- Control at 50 Hz on the estimate; the supervisor decides what to track ---
     if (step % kControlEvery == 0) {
       if (use_lio) {
-        estimate = odometry.state();
+        estimate = odometry_in_world();
       } else {
         estimate.stamp_s = t;
         estimate.T_world_body = T_world_body_true;
@@ -662,7 +678,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     }
   }
   if (use_lio) {
-    for (const auto& p : odometry.global_map_points()) log.map_points_world.push_back(p.cast<float>());
+    for (const auto& p : odometry.global_map_points()) {
+      log.map_points_world.push_back((p + p_world_odom).cast<float>());
+    }
   }
   return summary;
 }
