@@ -13,6 +13,28 @@ namespace earol::mapping {
 
 namespace {
 
+/// Amanatides–Woo set-up of a 3-D DDA from qo (cell units) along qd (t ∈ [0, 1] spans the
+/// segment), starting in cell c: per axis the step sign, the t of the first cell boundary and
+/// the t between boundaries.
+void dda_setup(const Eigen::Vector3d& qo, const Eigen::Vector3d& qd, const Eigen::Vector3i& c,
+               int step[3], double t_max[3], double t_delta[3]) {
+  for (int a = 0; a < 3; ++a) {
+    if (qd[a] > 0.0) {
+      step[a] = 1;
+      t_delta[a] = 1.0 / qd[a];
+      t_max[a] = (c[a] + 1 - qo[a]) * t_delta[a];
+    } else if (qd[a] < 0.0) {
+      step[a] = -1;
+      t_delta[a] = -1.0 / qd[a];
+      t_max[a] = (qo[a] - c[a]) * t_delta[a];
+    } else {
+      step[a] = 0;
+      t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
+    }
+  }
+}
+
+
 float logit(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
 
 bool finite3(const Eigen::Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
@@ -307,21 +329,7 @@ InsertResult OccupancyGrid::insert_scan(const Eigen::Vector3d& origin_world,
     Eigen::Vector3i c = co;
     int step[3];
     double t_max[3], t_delta[3];
-    for (int a = 0; a < 3; ++a) {
-      if (qd[a] > 0.0) {
-        step[a] = 1;
-        t_delta[a] = 1.0 / qd[a];
-        t_max[a] = (c[a] + 1 - qo[a]) * t_delta[a];
-      } else if (qd[a] < 0.0) {
-        step[a] = -1;
-        t_delta[a] = -1.0 / qd[a];
-        t_max[a] = (qo[a] - c[a]) * t_delta[a];
-      } else {
-        step[a] = 0;
-        t_delta[a] = std::numeric_limits<double>::infinity();
-        t_max[a] = std::numeric_limits<double>::infinity();
-      }
-    }
+    dda_setup(qo, qd, c, step, t_max, t_delta);
     // Ring-buffer coordinates, stepped alongside c.
     int s3[3];
     for (int a = 0; a < 3; ++a) {
@@ -381,20 +389,7 @@ std::vector<Eigen::Vector3i> traverse_cells(const Eigen::Vector3d& from_world,
   const Eigen::Vector3i ce(floor_to_int(qe.x()), floor_to_int(qe.y()), floor_to_int(qe.z()));
   int step[3];
   double t_max[3], t_delta[3];
-  for (int a = 0; a < 3; ++a) {
-    if (qd[a] > 0.0) {
-      step[a] = 1;
-      t_delta[a] = 1.0 / qd[a];
-      t_max[a] = (c[a] + 1 - qo[a]) * t_delta[a];
-    } else if (qd[a] < 0.0) {
-      step[a] = -1;
-      t_delta[a] = -1.0 / qd[a];
-      t_max[a] = (qo[a] - c[a]) * t_delta[a];
-    } else {
-      step[a] = 0;
-      t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
-    }
-  }
+  dda_setup(qo, qd, c, step, t_max, t_delta);
   std::vector<Eigen::Vector3i> out;
   out.push_back(c);
   while (c != ce) {
