@@ -38,18 +38,27 @@ void write_json(const std::string& path, const nlohmann::json& value) {
 Progress::Progress(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {}
 
 Progress::~Progress() {
-  if (tty_ && last_percent_ >= 0 && !finished_) std::fputc('\n', stderr);
+  if (drawn_ && !finished_) std::fputc('\n', stderr);  // an error message starts on its own line
+}
+
+int Progress::percent_of(double fraction) {
+  if (!(fraction > 0.0)) return 0;  // also NaN
+  return fraction >= 1.0 ? 100 : static_cast<int>(fraction * 100.0);
 }
 
 void Progress::update(double fraction, const std::string& detail) {
-  const int percent = static_cast<int>(fraction * 100.0);
-  if (percent == last_percent_) return;
-  // On a terminal redraw in place; in a log print every 10 %.
-  if (!tty_ && last_percent_ >= 0 && percent / 10 == last_percent_ / 10) return;
-  last_percent_ = percent;
-  std::fprintf(stderr, tty_ ? "\r%s: %3d%% %s\033[K" : "%s: %3d%% %s\n", label_.c_str(), percent,
-               detail.c_str());
+  if (!would_redraw(fraction)) return;
+  last_percent_ = percent_of(fraction);
+  std::fprintf(stderr, "\r%s: %3d%% %s\033[K", label_.c_str(), last_percent_, detail.c_str());
   std::fflush(stderr);
+  drawn_ = true;
+}
+
+void Progress::show(const std::string& detail) {
+  if (!tty_) return;
+  std::fprintf(stderr, "\r%s: %s\033[K", label_.c_str(), detail.c_str());
+  std::fflush(stderr);
+  drawn_ = true;
 }
 
 void Progress::done(const std::string& detail) {

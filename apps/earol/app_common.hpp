@@ -35,17 +35,27 @@ inline double median(std::vector<double> samples) { return percentile(std::move(
 /// Write one JSON object to `path` (pretty-printed); throws earol::Error when it cannot.
 void write_json(const std::string& path, const nlohmann::json& value);
 
-/// A one-line progress indicator on stderr, redrawn in place when stderr is a terminal.
+/// A one-line progress indicator on stderr, redrawn in place, shown only when stderr is a
+/// terminal: logs and pipes (and the one-line error contract of the CLI checks) see no
+/// progress lines, only the final `done()` summary.
 class Progress {
  public:
   explicit Progress(std::string label);
   ~Progress();
+  /// Redraw "label:  42% detail" (fraction in [0, 1]); nothing when the percentage is unchanged.
   void update(double fraction, const std::string& detail = "");
+  /// Redraw "label: detail" without a percentage, for work of unknown length.
+  void show(const std::string& detail);
+  /// Whether update(fraction) would redraw: lets callers skip formatting a detail for nothing.
+  bool would_redraw(double fraction) const { return tty_ && percent_of(fraction) != last_percent_; }
+  /// The final line "label: done detail", on a terminal and in a log.
   void done(const std::string& detail = "");
 
  private:
+  static int percent_of(double fraction);
   std::string label_;
   bool tty_ = false;
+  bool drawn_ = false;
   int last_percent_ = -1;
   bool finished_ = false;
 };

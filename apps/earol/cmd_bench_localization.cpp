@@ -8,8 +8,10 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "app_common.hpp"
+#include "eval_json.hpp"
 #include "earol/core/error.hpp"
 #include "earol/io/lio_yaml.hpp"
 #include "earol/io/rosbag.hpp"
@@ -18,14 +20,9 @@
 #include "earol/lio/odometry.hpp"
 #include "earol/lio/run_recorder.hpp"
 #include "earol/sim/recording.hpp"
+#include "lio_run.hpp"
 
 namespace earol::app {
-
-// Defined in cmd_lio.cpp (same executable).
-lio::Config lio_config_for(const VehicleConfig& vehicle, const std::string& mode);
-nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& rec);
-void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
-                       const lio::RunRecorder& rec);
 
 namespace {
 
@@ -79,6 +76,17 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--json", o->json, "result JSON")->required();
   cmd->callback([&runner, o] {
     runner.run = [o] {
+      // Bad --disable parts fail before the recording, not after it.
+      std::vector<std::string> disabled;
+      if (!o->disable.empty()) {
+        std::stringstream parts(o->disable);
+        std::string part;
+        lio::Config probe;
+        while (std::getline(parts, part, ',')) {
+          disable_part(probe, part);
+          disabled.push_back(part);
+        }
+      }
       const sim::World world = sim::World::builtin(o->world);
       const sim::FlightPath path = sim::FlightPath::builtin(o->world, o->seed);
       VehicleConfig vehicle;
@@ -92,17 +100,13 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       const sim::Recording recording = sim::record_flight(world, path, vehicle, rcfg);
       rec_progress.done(std::to_string(recording.scans.size()) + " scans");
 
-      lio::Config config = lio_config_for(recording.vehicle, o->mode);
+      lio::Config config = lio_config_for_mode(recording.vehicle, o->mode);
       if (!o->config.empty()) {
         io::LioRunConfig rc;
         rc.lio = config;
         config = io::load_lio_config(o->config, rc).lio;
       }
-      if (!o->disable.empty()) {
-        std::stringstream parts(o->disable);
-        std::string part;
-        while (std::getline(parts, part, ',')) disable_part(config, part);
-      }
+      for (const std::string& part : disabled) disable_part(config, part);
       lio::Odometry odom(config);
       lio::RunRecorder rec;
       rec.attach(odom);
@@ -121,8 +125,8 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       }
       progress.done(std::to_string(odom.stats().scans_processed) + " scans");
 
-      std::vector<io::TumPose> est, ref;
-      for (const lio::StampedBodyPose& p : rec.trajectory()) est.push_back({p.stamp_s, p.T_world_body});
+      const std::vector<io::TumPose> est = tum_poses(rec);
+      std::vector<io::TumPose> ref;
       for (const sim::GroundTruthPose& g : recording.ground_truth) ref.push_back({g.stamp_s, g.T_world_body});
       EAROL_CHECK(est.size() >= 2, "the odometry produced " << est.size()
                                                             << " poses: nothing to evaluate");
@@ -134,16 +138,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       j["mode"] = o->mode;
       j["seed"] = o->seed;
       j["disabled"] = o->disable;
-      j["matched_poses"] = ev.matched_poses;
-      j["ate_rmse_m"] = ev.ate_rmse_m;
-      j["ate_max_m"] = ev.ate_max_m;
-      j["ate_mean_m"] = ev.ate_mean_m;
-      j["z_drift_max_m"] = ev.z_drift_max_m;
-      j["rpe_trans_pct"] = ev.rpe_trans_pct;
-      j["rpe_rot_deg_per_m"] = ev.rpe_rot_deg_per_m;
-      j["rpe_segments"] = ev.rpe_segments;
-      j["ref_length_m"] = ev.ref_length_m;
-      j["duration_s"] = ev.duration_s;
+      j.update(eval_json(ev));
       double points = 0.0;
       for (const LidarScan& s : recording.scans) points += static_cast<double>(s.points.size());
       j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();

@@ -14,9 +14,7 @@
 
 #include "app_common.hpp"
 #include "earol/core/error.hpp"
-#include "earol/mapping/entropy_map.hpp"
-#include "earol/mapping/occupancy_grid.hpp"
-#include "earol/yaw/entropy_map_source.hpp"
+#include "earol/yaw/benchmark_scenario.hpp"
 #include "earol/yaw/tracking_metrics.hpp"
 #include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
@@ -38,36 +36,10 @@ double median_ms(int repeats, F&& f) {
   return median(ms);
 }
 
-/// An occupancy grid after three scans of the front half from (0, 0, 1): part known, part not.
-mapping::OccupancyGrid scanned_grid() {
-  mapping::OccupancyGrid grid;
-  const Eigen::Vector3d o(0, 0, 1);
-  std::vector<Eigen::Vector3d> pts;
-  for (double a = -0.5 * kPi; a <= 0.5 * kPi; a += deg_to_rad(1.0))
-    for (double z = 0.0; z <= 2.0; z += 0.05)
-      pts.emplace_back(3.0 * std::cos(a), 3.0 * std::sin(a), z);
-  for (int s = 0; s < 3; ++s) grid.insert_scan(o, pts);
-  return grid;
-}
-
-nlohmann::json speed_case(int layers, int yaws, int repeats,
-                          const yaw::SectorEntropySource& source) {
-  yaw::Config cfg;
-  cfg.layers = layers;
-  cfg.yaw_resolution_deg = 360.0 / yaws;
-  cfg.layer_dt_s = 2.0 / layers;  // a 2 s horizon in both cases
+nlohmann::json speed_case(int layers, int yaws, int repeats, const yaw::BenchmarkScenario& scene) {
+  const yaw::Config cfg = yaw::benchmark_config(layers, yaws);
   yaw::YawPlanner planner(cfg);
-  const Trajectory traj =
-      Trajectory::rest_to_rest(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(3, 1, 1), 4.0);
-  TargetEstimate target;
-  target.p_world = Eigen::Vector3d(2, 3, 0.5);
-  target.v_world = Eigen::Vector3d(0.5, 0, 0);
-  target.tracked = true;
-  yaw::YawRequest req;
-  req.trajectory = &traj;
-  req.yaw_rad = 0.3;
-  req.target = &target;
-  req.entropy = &source;
+  const yaw::YawRequest req = scene.request();
   yaw::YawPlan plan;
   planner.plan(req, plan);  // warm the buffers
   EAROL_CHECK(plan.status == yaw::YawPlan::Status::kOk,
@@ -192,12 +164,10 @@ void add_bench_yaw_command(CLI::App& app, CommandRunner& runner) {
     runner.run = [json_path, repeats, seed] {
       Progress progress("bench yaw");
       progress.update(0.0, "building the entropy map");
-      const mapping::OccupancyGrid grid = scanned_grid();
-      mapping::EntropyMap map;
-      map.update(grid, Eigen::Vector3d(0, 0, 1));
-      const yaw::EntropyMapSource source(map, grid.resolution());
+      const yaw::BenchmarkScenario scene;
       const double table_ms = median_ms(std::max(3, *repeats / 20), [&] {
-        const auto table = map.compute_sectors(grid, Eigen::Vector3d(0.01, 0.02, 1.0));
+        const auto table =
+            scene.entropy_map.compute_sectors(scene.grid, Eigen::Vector3d(0.01, 0.02, 1.0));
         if (table.sector_count() == 0) throw Error("empty sector table");
       });
 
@@ -208,9 +178,9 @@ void add_bench_yaw_command(CLI::App& app, CommandRunner& runner) {
       out["entropy_table_ms_median"] = table_ms;
       out["repeats"] = *repeats;
       progress.update(0.1, "10 layers x 72 yaws");
-      const nlohmann::json small = speed_case(10, 72, *repeats, source);
+      const nlohmann::json small = speed_case(10, 72, *repeats, scene);
       progress.update(0.4, "20 layers x 180 yaws");
-      const nlohmann::json large = speed_case(20, 180, *repeats, source);
+      const nlohmann::json large = speed_case(20, 180, *repeats, scene);
       out["cases"] = nlohmann::json::array({small, large});
       // Headline figures of the issue.
       out["plan_ms_median"] = small["plan_ms_median"];

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "app_common.hpp"
+#include "eval_json.hpp"
 #include "earol/io/trajectory_eval.hpp"
 #include "earol/io/tum.hpp"
 
@@ -37,23 +38,13 @@ void add_eval_command(CLI::App& app, CommandRunner& runner) {
           r.matched_poses, r.duration_s, r.ref_length_m, r.ate_rmse_m, r.ate_max_m, r.z_drift_max_m,
           r.rpe_trans_pct, r.rpe_rot_deg_per_m, r.rpe_segments, opt->config.segment_m);
       if (!opt->json.empty()) {
-        nlohmann::json j;
+        nlohmann::json j = eval_json(r);
         j["est"] = opt->est;
         j["ref"] = opt->ref;
         j["est_poses"] = est.size();
         j["ref_poses"] = ref.size();
-        j["matched_poses"] = r.matched_poses;
-        j["ate_rmse_m"] = r.ate_rmse_m;
-        j["ate_max_m"] = r.ate_max_m;
-        j["ate_mean_m"] = r.ate_mean_m;
-        j["z_drift_max_m"] = r.z_drift_max_m;
-        j["rpe_trans_pct"] = r.rpe_trans_pct;
-        j["rpe_rot_deg_per_m"] = r.rpe_rot_deg_per_m;
-        j["rpe_segments"] = r.rpe_segments;
         j["segment_m"] = opt->config.segment_m;
         j["max_dt_s"] = opt->config.max_dt_s;
-        j["ref_length_m"] = r.ref_length_m;
-        j["duration_s"] = r.duration_s;
         write_json(opt->json, j);
       }
       return kExitOk;

@@ -2,92 +2,20 @@
 // ROS 1 bag as fast as it goes and write DIR/trajectory.tum (T_world_body), DIR/map.pcd (the
 // separate downsampled global map) and DIR/stats.json.
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app_common.hpp"
-#include "earol/core/error.hpp"
+#include "bag_index.hpp"
 #include "earol/io/lio_yaml.hpp"
-#include "earol/io/pcd.hpp"
 #include "earol/io/rosbag.hpp"
-#include "earol/io/tum.hpp"
 #include "earol/io/vehicle_config.hpp"
 #include "earol/lio/odometry.hpp"
 #include "earol/lio/run_recorder.hpp"
+#include "lio_run.hpp"
 
 namespace earol::app {
-
-/// Peak resident set size of this process [MB] (VmHWM of /proc/self/status; 0 if unknown).
-double peak_rss_mb() {
-  std::ifstream in("/proc/self/status");
-  std::string key;
-  while (in >> key) {
-    if (key == "VmHWM:") {
-      double kb = 0.0;
-      in >> kb;
-      return kb / 1024.0;
-    }
-    std::string rest;
-    std::getline(in, rest);
-  }
-  return 0.0;
-}
-
-/// lio::Config of a vehicle (extrinsics and sensor noise) in a mode. Shared with
-/// cmd_bench_localization.cpp (same executable).
-lio::Config lio_config_for(const VehicleConfig& vehicle, const std::string& mode) {
-  EAROL_CHECK(mode == "earol" || mode == "baseline",
-              "--mode must be earol or baseline, got '" << mode << "'");
-  lio::Config c = mode == "earol" ? lio::Config::earol() : lio::Config::baseline();
-  c.apply_vehicle(vehicle);
-  return c;
-}
-
-/// The stats.json fields of a run (DESIGN.md names). Shared with cmd_bench_localization.cpp.
-nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& rec) {
-  const lio::OdometryStats& s = odom.stats();
-  nlohmann::json j;
-  j["scans"] = s.scans_processed;
-  j["ms_per_scan_median"] = rec.ms_per_scan_median();
-  j["ms_per_scan_p99"] = rec.ms_per_scan_p99();
-  j["degenerate_scans"] = s.degenerate_scans;
-  j["peak_rss_mb"] = peak_rss_mb();
-  j["trajectory_poses"] = rec.trajectory().size();
-  j["empty_scans"] = s.empty_scans;
-  j["scans_too_few_matches"] = s.scans_too_few_matches;
-  j["scans_skipped_uninitialised"] = s.scans_skipped_uninitialised;
-  j["scans_out_of_order"] = s.scans_out_of_order;
-  j["nonfinite_points"] = s.nonfinite_points;
-  j["imu_samples"] = s.imu_samples;
-  j["imu_out_of_order"] = s.imu_out_of_order;
-  j["imu_nonfinite"] = s.imu_nonfinite;
-  j["imu_gaps"] = s.imu_gaps;
-  j["imu_max_gap_s"] = s.imu_max_gap_s;
-  j["clock_jumps"] = s.clock_jumps;
-  j["rest_detected"] = s.rest_detected;
-  j["diverged"] = rec.diverged();
-  j["max_position_std_m"] = rec.max_position_std_m();
-  j["mean_abs_residual_m"] = rec.mean_abs_residual_m();
-  j["mean_scan_voxel_m"] = rec.mean_voxel_size_m();
-  j["matching_map_voxels"] = odom.matching_map().num_voxels();
-  const Eigen::Vector3d rpy = so3::roll_pitch_yaw(odom.T_body_imu().linear()) * 180.0 / kPi;
-  j["T_body_imu_rpy_deg"] = {rpy.x(), rpy.y(), rpy.z()};
-  return j;
-}
-
-/// Writes trajectory.tum and map.pcd of a run into `dir`.
-void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
-                       const lio::RunRecorder& rec) {
-  std::filesystem::create_directories(dir);
-  std::vector<io::TumPose> poses;
-  for (const lio::StampedBodyPose& p : rec.trajectory()) poses.push_back({p.stamp_s, p.T_world_body});
-  io::write_tum(dir + "/trajectory.tum", poses);
-  std::vector<Eigen::Vector3f> map;
-  for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
-  if (!map.empty()) io::write_pcd(dir + "/map.pcd", map);
-}
 
 void add_lio_command(CLI::App& app, CommandRunner& runner) {
   CLI::App* cmd = app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 bag");
@@ -114,25 +42,45 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
         vehicle.lidar.mount = lidar_mount_from_string(o->mount);
       }
       io::LioRunConfig rc;
-      rc.lio = lio_config_for(vehicle, o->mode);
+      rc.lio = lio_config_for_mode(vehicle, o->mode);
       if (!o->config.empty()) rc = io::load_lio_config(o->config, rc);
       rc.lio.validate();
 
       lio::Odometry odom(rc.lio);
       lio::RunRecorder rec;
       rec.attach(odom);
+      // Progress by message index: the bag's index says how many IMU and LiDAR messages
+      // there are (unknown for an unindexed bag: then only the counts are shown).
+      const std::optional<std::size_t> total_messages =
+          indexed_message_count(o->bag, {rc.source.imu_topic, rc.source.lidar_topic});
       Progress progress("lio");
-      double first_stamp = -1.0;
-      auto on_imu = [&](const ImuSample& s) { odom.push_imu(s); };
+      std::size_t messages = 0, scans_read = 0;
+      double first_stamp = -1.0, last_stamp = -1.0;
+      auto report_progress = [&](bool is_scan) {
+        ++messages;
+        if (is_scan) ++scans_read;
+        const bool known = total_messages && *total_messages > 0;
+        const double fraction = known ? static_cast<double>(messages) / *total_messages : 0.0;
+        if (known ? !progress.would_redraw(fraction) : !is_scan || scans_read % 10 != 0) return;
+        char detail[96];
+        std::snprintf(detail, sizeof detail, "%d scans, %.1f s of data, %.1f ms/scan median",
+                      rec.scans(), first_stamp < 0.0 ? 0.0 : last_stamp - first_stamp,
+                      rec.ms_per_scan_median());
+        if (known) {
+          progress.update(fraction, detail);
+        } else {
+          progress.show(detail);
+        }
+      };
+      auto on_imu = [&](const ImuSample& s) {
+        odom.push_imu(s);
+        report_progress(false);
+      };
       auto on_scan = [&](const LidarScan& scan) {
         odom.push_scan(scan);
         if (first_stamp < 0.0) first_stamp = scan.stamp_s;
-        if (rec.scans() % 10 == 0) {
-          char detail[96];
-          std::snprintf(detail, sizeof detail, "%d scans, %.1f s of data, %.1f ms/scan median",
-                        rec.scans(), scan.stamp_s - first_stamp, rec.ms_per_scan_median());
-          progress.update(0.0, detail);
-        }
+        last_stamp = scan.stamp_s;
+        report_progress(true);
       };
       const io::BagReadReport report = io::read_bag(o->bag, rc.source, on_imu, on_scan);
       write_lio_outputs(o->out, odom, rec);

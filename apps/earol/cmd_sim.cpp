@@ -2,11 +2,14 @@
 // the loop (flight_stack.cpp), writing trajectories, the map, summary.json and plots.
 #include <csignal>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
 #include "app_common.hpp"
 #include "earol/io/pcd.hpp"
+#include "earol/mapping/entropy_map.hpp"
+#include "earol/mapping/png.hpp"
 #include "earol/io/tum.hpp"
 #include "earol/io/vehicle_config.hpp"
 #include "flight_stack.hpp"
@@ -46,8 +49,26 @@ nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s
   if (cfg.mission == "track") {
     j["tracking_cumulative_deg"] = s.tracking_cumulative_deg;
     j["tracking_max_deg"] = s.tracking_max_deg;
+    j["tracking_mean_deg"] = s.tracking_mean_deg;
+    j["tracking_t_sum"] = s.tracking_t_sum;
+    j["tracking_steps"] = s.tracking_steps;
     j["tracking_visible_pct"] = s.tracking_visible_pct;
+    j["ring_detected_pct"] = s.ring_detected_pct;
   }
+  j["final_global_entropy_bits"] = s.final_global_entropy_bits;
+  j["mean_global_entropy_bits"] = s.mean_global_entropy_bits;
+  // Injected failures and what the stack saw of them (the reactions are in "events").
+  j["failure_injection"] = {
+      {"lidar_dropout_at_s", cfg.lidar_dropout_at_s >= 0.0 ? nlohmann::json(cfg.lidar_dropout_at_s) : nlohmann::json()},
+      {"lidar_dropout_s", cfg.lidar_dropout_s},
+      {"lidar_frames_dropped", s.lidar_frames_dropped},
+      {"imu_gap_at_s", cfg.imu_gap_at_s >= 0.0 ? nlohmann::json(cfg.imu_gap_at_s) : nlohmann::json()},
+      {"imu_gap_s", cfg.imu_gap_s},
+      {"imu_samples_dropped", s.imu_samples_dropped},
+      {"scans_dropped_no_imu", s.scans_dropped_no_imu},
+      {"odometry_imu_gaps", s.odometry_imu_gaps},
+      {"odometry_max_age_s", s.odometry_max_age_s},
+      {"lidar_max_age_s", s.lidar_max_age_s}};
   nlohmann::json timing = nlohmann::json::object();
   for (const auto& [name, t] : s.timing) {
     timing[name] = {{"calls", t.calls},
@@ -72,6 +93,30 @@ void write_series(const std::string& path, const std::vector<double>& t, const s
   std::fclose(f);
 }
 
+/// The paper's Fig. 5 panels: the 2-D global entropy at six task steps evenly spread over the
+/// run (entropy_step_<k>.png, one colour scale for all six) and their times (entropy_steps.csv).
+void write_entropy_steps(const std::string& dir, const FlightLog& log) {
+  const std::size_t n = log.entropy_image_bits.size();
+  if (n == 0) return;
+  std::FILE* f = std::fopen((dir + "entropy_steps.csv").c_str(), "w");
+  if (!f) throw Error("cannot write '" + dir + "entropy_steps.csv'");
+  std::fprintf(f, "step,t_s,total_bits,png\n");
+  for (int k = 0; k < 6; ++k) {
+    const std::size_t i = n == 1 ? 0 : static_cast<std::size_t>(std::lround(k * (n - 1) / 5.0));
+    mapping::EntropyImage image;
+    image.width = log.entropy_image_width;
+    image.height = log.entropy_image_height;
+    image.resolution_m = log.entropy_image_resolution_m;
+    image.min_corner_world = log.entropy_image_min_world;
+    image.max_column_bits = log.entropy_image_max_bits;
+    image.bits = log.entropy_image_bits[i];
+    const std::string png = "entropy_step_" + std::to_string(k + 1) + ".png";
+    mapping::write_entropy_png(image, dir + png, log.entropy_image_max_bits);
+    std::fprintf(f, "%d,%.3f,%.3f,%s\n", k + 1, log.entropy_image_t_s[i], image.total_bits(), png.c_str());
+  }
+  std::fclose(f);
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app, CommandRunner& runner) {
@@ -90,8 +135,10 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--estimator", cfg->estimator, "lio | truth (truth: debugging only)")->capture_default_str();
   cmd->add_option("--speed", cfg->cruise_speed_mps, "planner v_max [m/s]")->capture_default_str();
   cmd->add_option("--max-time", cfg->max_time_s, "simulated time limit [s]")->capture_default_str();
-  cmd->add_option("--lidar-dropout-at", cfg->lidar_dropout_at_s, "inject a 2 s LiDAR dropout at this time [s]");
-  cmd->add_option("--imu-gap-at", cfg->imu_gap_at_s, "inject a 0.3 s IMU gap at this time [s]");
+  cmd->add_option("--lidar-dropout-at", cfg->lidar_dropout_at_s, "inject a LiDAR dropout at this time [s]");
+  cmd->add_option("--imu-gap-at", cfg->imu_gap_at_s, "inject an IMU gap at this time [s]");
+  cmd->add_option("--lidar-dropout-s", cfg->lidar_dropout_s, "length of the injected LiDAR dropout [s]")->capture_default_str();
+  cmd->add_option("--imu-gap-s", cfg->imu_gap_s, "length of the injected IMU gap [s]")->capture_default_str();
   cmd->add_flag("--no-plots", *no_plots, "skip the PNG plots");
   cmd->callback([&runner, cfg, out, platform, no_plots] {
     runner.run = [cfg, out, platform, no_plots] {
@@ -122,6 +169,7 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
           std::fclose(f);
         }
       }
+      write_entropy_steps(dir, log);
       write_json(dir + "summary.json", summary_json(*cfg, s));
       if (!*no_plots) {
         const char* src = std::getenv("EAROL_SOURCE_DIR");

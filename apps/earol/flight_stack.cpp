@@ -28,6 +28,8 @@
 #include "earol/traj/front_end.hpp"
 #include "earol/traj/optimizer.hpp"
 #include "earol/yaw/entropy_map_source.hpp"
+#include "earol/yaw/tracking_metrics.hpp"
+#include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
 
 namespace earol::app {
@@ -44,6 +46,8 @@ void FlightStackConfig::validate() const {
   EAROL_CHECK(cruise_speed_mps > 0.0 && max_accel_mps2 > 0.0, "speed and acceleration limits must be positive");
   EAROL_CHECK(rest_s >= 1.0, "rest_s must be >= 1 s (the odometry initialises at rest), got " << rest_s);
   EAROL_CHECK(max_time_s > rest_s, "max_time_s must exceed rest_s");
+  EAROL_CHECK(lidar_dropout_s > 0.0 && imu_gap_s > 0.0, "injected failure lengths must be positive");
+  EAROL_CHECK(lidar_timeout_s > 0.0, "lidar_timeout_s must be positive, got " << lidar_timeout_s);
   vehicle.validate();
 }
 
@@ -252,7 +256,17 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   cfg.validate();
   const auto wall_start = Clock::now();
   FlightSummary summary;
-  auto event = [&](double t, const std::string& what) { summary.events.push_back({t, what}); };
+  // Repeats of the previous event (e.g. a planner failing at 5 Hz) are counted, not listed.
+  auto event = [&](double t, const std::string& what) {
+    if (!summary.events.empty() && summary.events.back().what.rfind(what, 0) == 0) {
+      FlightEvent& last = summary.events.back();
+      const std::size_t mark = last.what.find(" [repeated ");
+      const int n = mark == std::string::npos ? 1 : std::stoi(last.what.substr(mark + 11));
+      last.what = what + " [repeated " + std::to_string(n + 1) + "x until t=" + std::to_string(t).substr(0, 6) + " s]";
+      return;
+    }
+    summary.events.push_back({t, what});
+  };
 
   // --- World, vehicle and sensors (the simulator stands in for the drone) ---
   sim::World world = sim::World::builtin(cfg.world);
@@ -329,6 +343,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   yaw::YawPlanner yaw_planner(yaw_cfg);
 
   nmpc::Config ctl_cfg;
+  // Deterministic runs: the iteration count bounds the work, not the wall clock (a loaded
+  // machine would otherwise cut iterations and change the flight).
+  if (cfg.deterministic) ctl_cfg.max_solve_ms = 1e4;
   std::unique_ptr<nmpc::Controller> controller;
   if (cfg.controller == "nmpc") {
     controller = std::make_unique<nmpc::NmpcController>(ctl_cfg, vehicle.platform);
@@ -337,6 +354,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   }
   nmpc::FsmConfig fsm_cfg;
   fsm_cfg.takeoff_height_m = mission_goals(world, cfg.mission).front().z() - ground_z;
+  // The reference counts as fresh only when a replan succeeded: the current plan covers a
+  // few seconds, so several failed replans in a row are tolerated before Failsafe.
+  fsm_cfg.command_timeout_s = 3.0;
   nmpc::FlightFsm fsm(fsm_cfg);
 
   // --- Mission state ---
@@ -360,7 +380,29 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   double min_clearance = std::numeric_limits<double>::infinity();
   bool in_collision = false;
   Eigen::Vector3d last_p = quad.state().p_world;
-  int tracking_steps = 0, tracking_visible = 0;
+  yaw::TrackingMetrics tracking_metrics;
+  const yaw::MountVisibility mount_visibility(vehicle.lidar);
+  int ring_frames = 0, ring_detections = 0;
+  // Failure injection and its watchdogs (events in the summary).
+  double last_lidar_update_s = -1.0;  // end stamp of the last scan the odometry registered
+  bool lidar_stale = false, odometry_stale = false;
+  bool dropout_logged = false, dropout_end_logged = false, gap_logged = false, gap_end_logged = false;
+  int odometry_gaps_seen = 0;
+  double recovery_until_s = -1.0;
+  constexpr double kImuRecoveryS = 1.0;  // hover this long after an IMU outage [s]
+  // The driver's rule for scans the IMU does not cover: a scan is handed to the odometry only
+  // when IMU samples arrived without a gap over its whole span (deskew and propagation need
+  // them); otherwise it is dropped and the drop recorded.
+  double last_imu_push_s = -1.0, imu_covered_since_s = 0.0;
+  int scans_dropped_no_imu = 0;
+  int scans_in_maps = -1;  // odometry.stats().scans_processed when the maps were last fed
+  if (use_lio) {
+    odometry.set_scan_callback([&](const lio::ScanResult& r, const OdometryState&) {
+      if (r.status == lio::ScanResult::Status::kUpdated || r.status == lio::ScanResult::Status::kMapInitialised) {
+        last_lidar_update_s = r.stamp_s;
+      }
+    });
+  }
   TargetEstimate target_estimate;
 
   PoseBuffer frame_poses;
@@ -369,7 +411,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   const long steps_total = static_cast<long>(cfg.max_time_s / kSimStepS);
   long step = 0;
   double t = 0.0;
-  bool landed_after_mission = false;
+  bool landed_after_mission = false, landed_early = false;
 
   for (step = 0; step < steps_total && !stop.load(); ++step) {
     t = static_cast<double>(step) * kSimStepS;
@@ -380,6 +422,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     {
       ScopedTimer timer(summary.timing["sim_sensors"]);
       const bool imu_gap = cfg.imu_gap_at_s >= 0.0 && t >= cfg.imu_gap_at_s && t < cfg.imu_gap_at_s + cfg.imu_gap_s;
+      if (imu_gap && !gap_logged) {
+        gap_logged = true;
+        event(t, "injected: IMU gap of " + std::to_string(cfg.imu_gap_s).substr(0, 4) + " s starts");
+      }
+      if (!imu_gap && gap_logged && !gap_end_logged) {
+        gap_end_logged = true;
+        event(t, "injected: IMU gap ends");
+      }
+      if (step % kImuEvery == 0 && imu_gap) ++summary.imu_samples_dropped;
       if (step % kImuEvery == 0 && !imu_gap) {
         sim::KinematicState k;
         k.t_s = t;
@@ -390,9 +441,17 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         k.omega_body = truth.omega_body;
         k.omega_dot_body = quad.angular_acceleration_body();
         const ImuSample imu = imu_sim.measure(k);
+        if (last_imu_push_s >= 0.0 && t - last_imu_push_s > 2.5 * kImuEvery * kSimStepS) imu_covered_since_s = t;
+        last_imu_push_s = t;
         if (use_lio) {
           ScopedTimer lio_timer(summary.timing["lio_propagate"]);
           odometry.push_imu(imu);
+          if (odometry.stats().imu_gaps > odometry_gaps_seen) {
+            odometry_gaps_seen = odometry.stats().imu_gaps;
+            std::ostringstream e;
+            e << "odometry: IMU gap of " << odometry.stats().imu_max_gap_s << " s detected (propagated across it)";
+            event(t, e.str());
+          }
         }
       }
       frame_poses.push(T_world_body_true * T_body_lidar);
@@ -401,6 +460,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       const double t0 = t + kSimStepS - 1.0 / vehicle.lidar.frame_rate_hz;
       const bool dropout = cfg.lidar_dropout_at_s >= 0.0 && t >= cfg.lidar_dropout_at_s &&
                            t < cfg.lidar_dropout_at_s + cfg.lidar_dropout_s;
+      if (dropout && !dropout_logged) {
+        dropout_logged = true;
+        event(t, "injected: LiDAR dropout of " + std::to_string(cfg.lidar_dropout_s).substr(0, 4) + " s starts");
+      }
+      if (!dropout && dropout_logged && !dropout_end_logged) {
+        dropout_end_logged = true;
+        event(t, "injected: LiDAR dropout ends");
+      }
+      if (dropout) ++summary.lidar_frames_dropped;
       LidarScan scan;
       {
         ScopedTimer timer(summary.timing["sim_lidar"]);
@@ -410,7 +478,11 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         }
       }
       frame_poses.clear(t + kSimStepS);
-      if (!dropout && use_lio) {
+      const bool imu_covers_scan = imu_covered_since_s <= t0 && t - last_imu_push_s < 2.5 * kImuEvery * kSimStepS;
+      if (!dropout && use_lio && !imu_covers_scan) {
+        if (scans_dropped_no_imu++ == 0) event(t, "driver: scan without IMU coverage dropped");
+      }
+      if (!dropout && use_lio && imu_covers_scan) {
         ScopedTimer timer(summary.timing["lio_update"]);
         odometry.push_scan(scan);
         const OdometryState after = odometry_in_world();
@@ -419,7 +491,12 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       // World points for the maps: the odometry's registered scan (or the true pose).
       scan_world.clear();
       Eigen::Vector3d origin_world;
-      if (use_lio && odometry.initialized()) {
+      // Only a scan the odometry registered since the last frame enters the maps (none during
+      // a dropout or after a dropped scan: re-inserting the previous one would double-count).
+      const bool new_registration = use_lio && odometry.initialized() &&
+                                    odometry.stats().scans_processed != scans_in_maps;
+      if (new_registration) {
+        scans_in_maps = odometry.stats().scans_processed;
         for (const auto& p : odometry.last_scan_world()) scan_world.push_back(p + p_world_odom);
         const OdometryState now = odometry_in_world();
         origin_world = (now.T_world_body * T_body_lidar).translation();
@@ -455,6 +532,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           ScopedTimer timer(summary.timing["tracking"]);
           const auto roi = ring_tracker.region_of_interest(t);
           const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi);
+          ++ring_frames;
+          if (det.status == tracking::RingDetectionResult::Status::kDetected) ++ring_detections;
           ring_tracker.update(t, det);
           // Keep the last confirmed estimate: the yaw planner predicts it forward and drops it
           // itself once it is older than its max_target_age_s.
@@ -470,6 +549,14 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (step % 1000 == 999) {
         log.entropy_t_s.push_back(t);
         log.global_entropy_bits.push_back(mapping::global_entropy_bits(global_grid));
+        const mapping::EntropyImage image = mapping::project_entropy_2d(global_grid);
+        log.entropy_image_t_s.push_back(t);
+        log.entropy_image_bits.push_back(image.bits);
+        log.entropy_image_width = image.width;
+        log.entropy_image_height = image.height;
+        log.entropy_image_resolution_m = image.resolution_m;
+        log.entropy_image_max_bits = image.max_column_bits;
+        log.entropy_image_min_world = image.min_corner_world;
       }
     }
 
@@ -486,6 +573,48 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       }
       if (!use_lio || odometry.initialized()) estimate.stamp_s = std::max(estimate.stamp_s, t - 1e9);
       if (t >= cfg.rest_s && !takeoff_requested) takeoff_requested = true;
+
+      // Watchdogs of the wiring: the odometry propagates on the IMU alone while no scan is
+      // registered, which drifts within seconds; past lidar_timeout_s the supervisor is told
+      // the odometry is lost (FSM: hover, land after lost_hover_s, resume when it returns).
+      const bool airborne = fsm.mode() != nmpc::FlightMode::kIdle;
+      if (use_lio && odometry.initialized() && last_lidar_update_s >= 0.0 && airborne) {
+        const double lidar_age = t - last_lidar_update_s;
+        summary.lidar_max_age_s = std::max(summary.lidar_max_age_s, lidar_age);
+        const bool stale_now = lidar_age > cfg.lidar_timeout_s;
+        if (stale_now != lidar_stale) {
+          std::ostringstream e;
+          if (stale_now) {
+            e << "watchdog: no LiDAR update for " << lidar_age << " s, odometry reported lost";
+          } else {
+            e << "watchdog: LiDAR updates resumed";
+          }
+          event(t, e.str());
+          lidar_stale = stale_now;
+        }
+        if (lidar_stale) estimate.health = OdometryHealth::kLost;
+      }
+      if (use_lio && odometry.initialized() && airborne) {
+        const double age = t - estimate.stamp_s;
+        summary.odometry_max_age_s = std::max(summary.odometry_max_age_s, age);
+        const bool stale_now = age > 2.0 / 50.0 + 1e-6;  // two control periods without IMU
+        if (stale_now != odometry_stale) {
+          if (stale_now) {
+            event(t, "watchdog: odometry state not advancing (no IMU), holding the last command");
+          } else {
+            recovery_until_s = t + kImuRecoveryS;
+            // The controller's warm start and disturbance estimate saw a frozen state.
+            controller->reset();
+            event(t, "watchdog: odometry advancing again; reported lost until it has re-converged");
+          }
+          odometry_stale = stale_now;
+        }
+        // After an IMU outage the filter has bridged the gap by interpolation: report it lost
+        // (FSM: stop and hover) until a few scans have corrected it, then resume.
+        // The supervisor acts on the fresh state after the gap, so that Hover holds where the
+        // vehicle is, not where the frozen estimate left it.
+        if (!odometry_stale && t < recovery_until_s) estimate.health = OdometryHealth::kLost;
+      }
 
       nmpc::FsmInput in = nmpc::FsmInput::from_odometry(estimate, t);
       if (estimate.health == OdometryHealth::kInitializing) in.state_stamp_s = t;
@@ -521,9 +650,17 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             land_requested = true;
           }
         }
+        // A plan interrupted by Hover, Land or Failsafe is stale when the mission resumes:
+        // plan afresh from where the vehicle is.
+        if (out.mode == nmpc::FlightMode::kHover || out.mode == nmpc::FlightMode::kLand ||
+            out.mode == nmpc::FlightMode::kFailsafe) {
+          have_plan = false;
+        }
         if (out.mode == nmpc::FlightMode::kMission) last_reference_s = t;
-        if (out.mode == nmpc::FlightMode::kIdle && last_mode == nmpc::FlightMode::kLand) {
+        if (out.mode == nmpc::FlightMode::kIdle &&
+            (last_mode == nmpc::FlightMode::kLand || last_mode == nmpc::FlightMode::kFailsafe)) {
           landed_after_mission = mission_complete;
+          landed_early = !mission_complete;  // the run ends on the ground either way
         }
         last_mode = out.mode;
       }
@@ -565,7 +702,6 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         }
       }
       if (flying_mission && have_plan) {
-        const double tau = t - plan.trajectory.start_time_s();
         const Eigen::Vector3d goal = goals[goal_index];
         if (!mission_complete && (p_est - goal).norm() < 0.3 && estimate.v_world.norm() < 0.5) {
           ++summary.goals_reached;
@@ -579,7 +715,6 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             if (out.mode != nmpc::FlightMode::kMission) land_requested = true;
           }
         }
-        last_reference_s = t;
         // Yaw: perception-aware plan (receding horizon) or a baseline along the trajectory.
         {
           ScopedTimer timer(summary.timing["yaw"]);
@@ -607,6 +742,12 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           command = ControlCommand{};
           command.stamp_s = t;
           controller->reset();
+        } else if (odometry_stale) {
+          // A frozen state would make the controller chase a reference from a stale position:
+          // keep the last thrust with zero body rates (the vehicle holds its attitude) until
+          // the IMU returns.
+          command.stamp_s = t;
+          command.body_rate_rads.setZero();
         } else {
           const Trajectory& ref = flying_mission && have_plan ? plan.trajectory : hold_traj;
           const nmpc::SolveResult r = controller->track(estimate, ref, yaw_profile);
@@ -617,10 +758,11 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (target && flying_mission) {
         const double off = off_center_rad(target->ring_center_world(t), T_world_body_true);
         const double off_deg = rad_to_deg(off);
-        ++tracking_steps;
+        const Eigen::Vector3d fwd_true = T_world_body_true.linear().col(0);
+        tracking_metrics.add(target->ring_center_world(t) - T_world_body_true.translation(),
+                             std::atan2(fwd_true.y(), fwd_true.x()), &mount_visibility);
         summary.tracking_cumulative_deg += off_deg;
         summary.tracking_max_deg = std::max(summary.tracking_max_deg, off_deg);
-        if (off_deg < 60.0) ++tracking_visible;
         log.tracking_t_s.push_back(t);
         log.tracking_angle_deg.push_back(off_deg);
       }
@@ -647,7 +789,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       }
       in_collision = c < 0.0;
     }
-    if (landed_after_mission) break;
+    if (landed_after_mission || landed_early) break;
     if (progress && step % 1000 == 0) {
       std::ostringstream line;
       line << "t=" << static_cast<int>(t) << " s  mode " << nmpc::to_string(fsm.mode()) << "  goal "
@@ -666,8 +808,21 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   summary.success = landed_after_mission && summary.collisions == 0;
   summary.end_reason = summary.interrupted ? "interrupted"
                        : landed_after_mission ? "landed after the mission"
+                       : landed_early ? "landed before the mission was complete"
                        : step >= steps_total ? "time limit" : "stopped";
-  if (tracking_steps > 0) summary.tracking_visible_pct = 100.0 * tracking_visible / tracking_steps;
+  summary.tracking_steps = tracking_metrics.steps;
+  summary.tracking_t_sum = tracking_metrics.cumulative_t;
+  summary.tracking_mean_deg = rad_to_deg(tracking_metrics.mean_rad());
+  summary.tracking_visible_pct = 100.0 * tracking_metrics.visible_fraction();
+  if (ring_frames > 0) summary.ring_detected_pct = 100.0 * ring_detections / ring_frames;
+  if (!log.global_entropy_bits.empty()) {
+    summary.final_global_entropy_bits = log.global_entropy_bits.back();
+    double sum = 0.0;
+    for (double b : log.global_entropy_bits) sum += b;
+    summary.mean_global_entropy_bits = sum / static_cast<double>(log.global_entropy_bits.size());
+  }
+  if (use_lio) summary.odometry_imu_gaps = odometry.stats().imu_gaps;
+  summary.scans_dropped_no_imu = scans_dropped_no_imu;
   if (log.estimated.size() >= 2) {
     try {
       const io::EvalResult e = io::evaluate_trajectory(log.estimated, log.ground_truth);

@@ -37,6 +37,12 @@ struct FlightStackConfig {
   double lidar_dropout_s = 2.0;      ///< its length [s]
   double imu_gap_at_s = -1.0;        ///< inject an IMU gap at this time (< 0: none) [s]
   double imu_gap_s = 0.3;            ///< its length [s]
+  /// No LiDAR update of the odometry for this long → the supervisor treats the odometry as
+  /// lost (IMU-only propagation drifts): the FSM hovers, lands after its lost_hover_s [s].
+  double lidar_timeout_s = 0.5;
+  /// Fixed work per control step (the NMPC runs its iteration count, no wall-clock budget),
+  /// so that a run is a function of its seed alone, whatever the load of the machine.
+  bool deterministic = true;
   VehicleConfig vehicle;             ///< platform, IMU, LiDAR (config/platform.yaml)
 
   void validate() const;
@@ -74,7 +80,19 @@ struct FlightSummary {
   std::string final_mode;
   double tracking_cumulative_deg = 0.0;   ///< Σ angle of the target off the FOV centre
   double tracking_max_deg = 0.0;          ///< max angle off the FOV centre
-  double tracking_visible_pct = 0.0;      ///< control steps with the target in the FOV
+  double tracking_visible_pct = 0.0;      ///< control steps the tilted MID360 sees the target
+  double tracking_t_sum = 0.0;            ///< Σ T(ψ) = Σ (offset/π)² (EAROL Eq. (T), no dead zone)
+  double tracking_mean_deg = 0.0;         ///< mean angle off the FOV centre
+  long tracking_steps = 0;                ///< control steps counted in the tracking metrics
+  double ring_detected_pct = 0.0;         ///< LiDAR frames in which the ring detector found it
+  double final_global_entropy_bits = 0.0; ///< global map entropy at the end (fixed global grid)
+  double mean_global_entropy_bits = 0.0;  ///< its mean over the task steps (1 Hz samples)
+  int lidar_frames_dropped = 0;           ///< frames lost to an injected dropout
+  int imu_samples_dropped = 0;            ///< samples lost to an injected gap
+  int scans_dropped_no_imu = 0;           ///< scans not handed to the odometry (IMU gap over their span)
+  int odometry_imu_gaps = 0;              ///< gaps the odometry itself detected
+  double odometry_max_age_s = 0.0;        ///< largest age of the odometry state at a control step (airborne)
+  double lidar_max_age_s = 0.0;           ///< largest time without a LiDAR update (airborne)
   std::map<std::string, ModuleTiming> timing;
   std::vector<FlightEvent> events;
 };
@@ -87,6 +105,13 @@ struct FlightLog {
   std::vector<double> entropy_t_s, global_entropy_bits;
   std::vector<Eigen::Vector3f> map_points_world;  ///< downsampled global map
   std::vector<Eigen::Vector3d> goals_world;
+  /// 2-D entropy images of the global grid (summed over heights, Fig. 5), one per entropy
+  /// sample (1 Hz): t_s and the image's bits, row-major x + width·y.
+  std::vector<double> entropy_image_t_s;
+  std::vector<std::vector<double>> entropy_image_bits;
+  int entropy_image_width = 0, entropy_image_height = 0;
+  double entropy_image_resolution_m = 0.0, entropy_image_max_bits = 0.0;
+  Eigen::Vector2d entropy_image_min_world = Eigen::Vector2d::Zero();
 };
 
 /// Run one mission. `progress(fraction, line)` is called a few times per simulated second;

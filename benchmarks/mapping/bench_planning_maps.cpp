@@ -82,6 +82,46 @@ void BM_EsdfIncrementalPillar(benchmark::State& state) {
 }
 BENCHMARK(BM_EsdfIncrementalPillar)->Unit(benchmark::kMillisecond);
 
+void BM_EsdfIncrementalAfterScan(benchmark::State& state) {
+  // What the flight loop does per scan while hovering: insert a new scan, update the ESDF.
+  em::OccupancyGrid grid(grid_config());
+  const Vector3d origin(0.3, -0.2, 1.0);
+  grid.recenter(origin);
+  std::vector<std::vector<Vector3d>> scans;
+  for (std::uint32_t s = 0; s < 8; ++s) scans.push_back(room_scan(origin, 20000, 20 + s));
+  for (const auto& scan : scans) grid.insert_scan(origin, scan);
+  em::Esdf esdf;
+  esdf.update(grid);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    grid.insert_scan(origin, scans[i++ % scans.size()]);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(esdf.update(grid));
+  }
+}
+BENCHMARK(BM_EsdfIncrementalAfterScan)->Unit(benchmark::kMillisecond);
+
+void BM_EsdfWindowShift(benchmark::State& state) {
+  // The window follows the vehicle by one cell along x and y (2 m/s at 10 Hz, 0.1 m cells).
+  em::OccupancyGrid grid(grid_config());
+  Vector3d origin(0.3, -0.2, 1.0);
+  grid.recenter(origin);
+  grid.insert_scan(origin, room_scan(origin, 20000, 8));
+  em::Esdf esdf;
+  esdf.update(grid);
+  double step = 0.1;
+  for (auto _ : state) {
+    state.PauseTiming();
+    origin += Vector3d(step, step, 0.0);
+    if (std::abs(origin.x()) > 1.5) step = -step;
+    grid.recenter(origin);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(esdf.update(grid));
+  }
+}
+BENCHMARK(BM_EsdfWindowShift)->Unit(benchmark::kMillisecond);
+
 void BM_EsdfQueryWithGradient(benchmark::State& state) {
   em::OccupancyGrid grid(grid_config());
   const Vector3d origin(0.3, -0.2, 1.0);

@@ -4,10 +4,8 @@
 
 #include <random>
 
-#include "earol/mapping/entropy_map.hpp"
-#include "earol/mapping/occupancy_grid.hpp"
-#include "earol/yaw/entropy_map_source.hpp"
-#include "earol/yaw/yaw_planner.hpp"
+#include "earol/yaw/benchmark_scenario.hpp"
+#include "earol/yaw/layered_graph.hpp"
 
 namespace {
 
@@ -27,75 +25,38 @@ yaw::LayeredYawGraph random_graph(int layers, int yaws, bool prune) {
   return g;
 }
 
-void BM_LayeredDp(benchmark::State& state) {
+/// One search on the random graph of the benchmark's arguments (layers, yaws, pruned).
+void time_search(benchmark::State& state,
+                 void (*search)(const yaw::LayeredYawGraph&, yaw::SearchWorkspace&,
+                                yaw::SearchResult&)) {
   const auto g = random_graph(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                               state.range(2) != 0);
   yaw::SearchWorkspace ws;
   yaw::SearchResult r;
   for (auto _ : state) {
-    yaw::layered_dp(g, ws, r);
+    search(g, ws, r);
     benchmark::DoNotOptimize(r.cost);
   }
   state.counters["nodes_expanded"] = static_cast<double>(r.nodes_expanded);
 }
-BENCHMARK(BM_LayeredDp)
-    ->Args({10, 72, 1})
-    ->Args({10, 72, 0})
-    ->Args({20, 180, 1})
-    ->Args({20, 180, 0})
-    ->Unit(benchmark::kMicrosecond);
 
-void BM_Dijkstra(benchmark::State& state) {
-  const auto g = random_graph(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                              state.range(2) != 0);
-  yaw::SearchWorkspace ws;
-  yaw::SearchResult r;
-  for (auto _ : state) {
-    yaw::dijkstra(g, ws, r);
-    benchmark::DoNotOptimize(r.cost);
-  }
-  state.counters["nodes_expanded"] = static_cast<double>(r.nodes_expanded);
+/// 10 layers × 72 yaws and 20 × 180, pruned (ω_max = 0.2 rad per layer) and not.
+void search_cases(benchmark::internal::Benchmark* b) {
+  b->Args({10, 72, 1})->Args({10, 72, 0})->Args({20, 180, 1})->Args({20, 180, 0});
+  b->Unit(benchmark::kMicrosecond);
 }
-BENCHMARK(BM_Dijkstra)
-    ->Args({10, 72, 1})
-    ->Args({10, 72, 0})
-    ->Args({20, 180, 1})
-    ->Args({20, 180, 0})
-    ->Unit(benchmark::kMicrosecond);
 
-/// A grid scanned over the front half from (0, 0, 1): what a drone has seen after a few scans.
-mapping::OccupancyGrid scanned_grid() {
-  mapping::OccupancyGrid grid;
-  const Eigen::Vector3d o(0, 0, 1);
-  std::vector<Eigen::Vector3d> pts;
-  for (double a = -0.5 * kPi; a <= 0.5 * kPi; a += deg_to_rad(1.0))
-    for (double z = 0.0; z <= 2.0; z += 0.05)
-      pts.emplace_back(3.0 * std::cos(a), 3.0 * std::sin(a), z);
-  for (int s = 0; s < 3; ++s) grid.insert_scan(o, pts);
-  return grid;
-}
+void BM_LayeredDp(benchmark::State& state) { time_search(state, yaw::layered_dp); }
+BENCHMARK(BM_LayeredDp)->Apply(search_cases);
+
+void BM_Dijkstra(benchmark::State& state) { time_search(state, yaw::dijkstra); }
+BENCHMARK(BM_Dijkstra)->Apply(search_cases);
 
 void BM_PlanWithEntropyMap(benchmark::State& state) {
-  const mapping::OccupancyGrid grid = scanned_grid();
-  mapping::EntropyMap map;
-  map.update(grid, Eigen::Vector3d(0, 0, 1));
-  const yaw::EntropyMapSource source(map, grid.resolution());
-  yaw::Config cfg;
-  cfg.layers = static_cast<int>(state.range(0));
-  cfg.yaw_resolution_deg = 360.0 / static_cast<double>(state.range(1));
-  cfg.layer_dt_s = 2.0 / cfg.layers;  // 2 s horizon
-  yaw::YawPlanner planner(cfg);
-  const Trajectory traj =
-      Trajectory::rest_to_rest(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(3, 1, 1), 4.0);
-  TargetEstimate target;
-  target.p_world = Eigen::Vector3d(2, 3, 0.5);
-  target.v_world = Eigen::Vector3d(0.5, 0, 0);
-  target.tracked = true;
-  yaw::YawRequest req;
-  req.trajectory = &traj;
-  req.yaw_rad = 0.3;
-  req.target = &target;
-  req.entropy = &source;
+  const yaw::BenchmarkScenario scene;
+  yaw::YawPlanner planner(yaw::benchmark_config(static_cast<int>(state.range(0)),
+                                                static_cast<int>(state.range(1))));
+  const yaw::YawRequest req = scene.request();
   yaw::YawPlan plan;
   for (auto _ : state) {
     planner.plan(req, plan);
@@ -107,10 +68,11 @@ BENCHMARK(BM_PlanWithEntropyMap)->Args({10, 72})->Args({20, 180})->Unit(benchmar
 
 void BM_EntropyTable(benchmark::State& state) {
   // The map side, for scale: one sector table (a pass over the 5 m box), done per map update.
-  const mapping::OccupancyGrid grid = scanned_grid();
-  const mapping::EntropyMap map;
-  for (auto _ : state)
-    benchmark::DoNotOptimize(map.compute_sectors(grid, Eigen::Vector3d(0.01, 0.02, 1.0)));
+  const yaw::BenchmarkScenario scene;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        scene.entropy_map.compute_sectors(scene.grid, Eigen::Vector3d(0.01, 0.02, 1.0)));
+  }
 }
 BENCHMARK(BM_EntropyTable)->Unit(benchmark::kMillisecond);
 

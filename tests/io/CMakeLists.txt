@@ -11,3 +11,4 @@ if(TARGET earol_deps::rosbag)
   # The test writes driver layouts with Debian's sensor_msgs as an independent encoder.
   earol_add_test(test_io_rosbag MODULE io SOURCES test_rosbag.cpp LIBS earol::io earol_deps::rosbag)
 endif()
+earol_add_test(test_io_lio_yaml MODULE io SOURCES test_lio_yaml.cpp LIBS earol::io)

@@ -68,6 +68,32 @@ TEST(Bezier, RotationFollowsQuadraticYawRate) {
   EXPECT_LT(err_bezier, 0.2 * err_const);
 }
 
+TEST(Bezier, SampleMicrosecondsFromAnotherDoesNotBreakTheCurve) {
+  // The odometry cuts the IMU at scan ends by interpolation; the cut can land within
+  // microseconds of a real sample. Such a triple middle once blew the control point up and
+  // sent the deskewed scan kilometres away. With the near-duplicate, the table must match
+  // the one without it.
+  const Vec3 g(0.0, 0.0, -9.81);
+  std::vector<ImuSample> imu = quadratic_yaw_imu(0.1, 0.005, g);
+  std::vector<ImuSample> with_cut = imu;
+  ImuSample cut = imu[7];
+  cut.stamp_s += 1e-7;
+  with_cut.insert(with_cut.begin() + 8, cut);
+  NavState x0;
+  x0.gravity_world = g;
+  std::vector<MotionNode> a, b;
+  build_motion_table(imu, x0, true, 4, a);
+  build_motion_table(with_cut, x0, true, 4, b);
+  for (double t = 0.0; t <= 0.1; t += 0.0017) {
+    Mat3 Ra, Rb;
+    Vec3 pa, pb;
+    pose_at(a, t, Ra, pa);
+    pose_at(b, t, Rb, pb);
+    EXPECT_LT(so3::log(Ra.transpose() * Rb).norm(), 1e-4) << "t = " << t;
+    EXPECT_LT((pa - pb).norm(), 1e-6) << "t = " << t;
+  }
+}
+
 TEST(Deskew, UndoesConstantMotion) {
   // The sensor moves at constant velocity and yaw rate; a static world point seen at time τ
   // must map to where the sensor at the end time sees it.

@@ -188,9 +188,9 @@ TEST(Esdf, IncrementalUpdateEqualsRebuild) {
     EXPECT_EQ(max_err, 0.0) << "step " << step;
   }
   EXPECT_GE(incremental_updates, 5);
-  // A moved window triggers a full recomputation.
+  // A moved window is followed incrementally (test_esdf_incremental.cpp covers it in depth).
   grid.recenter(Vector3d(1.0, 0.0, 0.0));
-  EXPECT_EQ(incremental.update(grid).status, em::EsdfUpdateResult::Status::kFull);
+  EXPECT_EQ(incremental.update(grid).status, em::EsdfUpdateResult::Status::kIncremental);
   EXPECT_EQ(incremental.update(grid).status, em::EsdfUpdateResult::Status::kUnchanged);
 }
 

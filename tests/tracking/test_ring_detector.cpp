@@ -113,6 +113,32 @@ TEST(RingDetector, FindsSyntheticRingsAtRandomPoses) {
   EXPECT_LT(errors[errors.size() / 2], 0.03) << "median centre error";
 }
 
+TEST(RingDetector, RingInFrontOfAWallAndAboveACrate) {
+  // The maze case: the ring drives 0.3 m in front of a wall parallel to its plane and above a
+  // dense crate, so the Euclidean cluster holds the wall, the crate and the ring. The wall
+  // patch must be removed and the ring found in what is left, the crate's faces not taken for it.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  const et::RingDetector detector;
+  int detected = 0;
+  for (int t = 0; t < 10; ++t) {
+    const Vector3d origin(0.0, 0.0, 1.0), center(2.5 + u01(rng), 0.4 * (u01(rng) - 0.5), 1.3);
+    std::vector<Vector3d> scan = synthetic_scan(rng, origin, center, Vector3d::UnitX(), true, 60);
+    for (int i = 0; i < 3000; ++i)  // the wall 0.3 m behind the ring, 6 m long, 1.5 m high
+      scan.emplace_back(center.x() + 0.3 + noise(rng), center.y() + 6.0 * (u01(rng) - 0.5), 0.2 + 1.3 * u01(rng));
+    for (int i = 0; i < 800; ++i)  // a crate's front face below the ring, 0.6 × 0.6 m, 0.1 m in front
+      scan.emplace_back(center.x() - 0.1 + noise(rng), center.y() + 0.6 * (u01(rng) - 0.5), 0.2 + 0.4 * u01(rng));
+    const et::RingDetectionResult r = detector.detect(scan, origin);
+    ASSERT_TRUE(r.detected()) << "trial " << t << ": " << r.message;
+    EXPECT_GE(r.planes_removed, 1) << "trial " << t;
+    const et::RingDetection& d = r.rings.front();
+    detected += (d.center_world - center).norm() < 0.05;
+    EXPECT_GT(std::abs(d.normal_world.x()), std::cos(0.1)) << "trial " << t;
+  }
+  EXPECT_GE(detected, 9);
+}
+
 TEST(RingDetector, NoRingNoDetection) {
   std::mt19937 rng(9);
   const et::RingDetector detector;
@@ -148,7 +174,20 @@ TEST(RingDetector, RegionOfInterestAndBadInput) {
   EXPECT_TRUE(r.detected());
   EXPECT_EQ(r.points_non_finite, 100);
 
+  const et::RingDetectionResult bad_roi = detector.detect(scan, origin, et::RegionOfInterest{Vector3d(nan, 0, 0), 1.0});
+  EXPECT_EQ(bad_roi.status, et::RingDetectionResult::Status::kNoRing);
+  EXPECT_NE(bad_roi.message.find("region of interest"), std::string::npos) << bad_roi.message;
+  const et::RingDetectionResult far = detector.detect({Vector3d(50.0, 0.0, 1.0)}, origin);
+  EXPECT_EQ(far.status, et::RingDetectionResult::Status::kNoRing);
+  EXPECT_FALSE(far.message.empty());
+
   et::RingDetectorConfig bad;
   bad.radius_tolerance_m = 0.6;
+  EXPECT_THROW(et::RingDetector{bad}, earol::Error);
+  bad = et::RingDetectorConfig();
+  bad.plane_min_extent_m = 0.5;  // would remove the ring itself
+  EXPECT_THROW(et::RingDetector{bad}, earol::Error);
+  bad = et::RingDetectorConfig();
+  bad.fine_cluster_tolerance_m = 2.0;
   EXPECT_THROW(et::RingDetector{bad}, earol::Error);
 }

@@ -1,5 +1,6 @@
 #include "earol/io/lio_yaml.hpp"
 
+#include <sstream>
 #include <vector>
 
 #include "earol/core/so3.hpp"
@@ -58,6 +59,8 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   EAROL_LIO_KEY(max_residual_m);
   EAROL_LIO_KEY(convergence_eps);
   EAROL_LIO_KEY(min_matches);
+  EAROL_LIO_KEY(robust_kernel);
+  EAROL_LIO_KEY(robust_scale_m);
   EAROL_LIO_KEY(tilt_calibration);
   EAROL_LIO_KEY(tilt_lowpass_alpha);
   EAROL_LIO_KEY(tilt_online_refine);
@@ -78,6 +81,24 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   EAROL_LIO_KEY(dual_layer_map);
 #undef EAROL_LIO_KEY
 }
+
+/// Read `key` when present and reject a value outside `ok`, naming file, line and key (the
+/// Config's validate() would name neither the line nor the FAST-LIO key).
+template <typename T, typename Ok>
+void read_checked(YamlReader& y, const std::string& key, T& out, Ok ok, const char* requirement) {
+  if (!y.has(key)) return;
+  T value = out;
+  y.read(key, value);
+  if (!ok(value)) {
+    std::ostringstream msg;
+    msg << "must be " << requirement << ", got " << value;
+    y.fail(key, msg.str());
+  }
+  out = value;
+}
+
+bool positive(double v) { return v > 0.0; }      // false for NaN
+bool non_negative(double v) { return v >= 0.0; }  // false for NaN
 
 /// Keys FAST-LIO files carry that have no effect here: read so that they are not unknown.
 template <typename T>
@@ -107,8 +128,8 @@ LioRunConfig load_lio_config(const std::string& path, const LioRunConfig& defaul
   }
   if (root.has("preprocess")) {
     YamlReader y = root.child("preprocess");
-    y.read("blind", c.blind_m);
-    y.read("point_filter_num", c.point_stride);
+    read_checked(y, "blind", c.blind_m, non_negative, ">= 0 [m]");
+    read_checked(y, "point_filter_num", c.point_stride, [](int n) { return n >= 1; }, ">= 1");
     accept<int>(y, "lidar_type");
     accept<int>(y, "scan_line");
     accept<int>(y, "scan_rate");
@@ -119,27 +140,32 @@ LioRunConfig load_lio_config(const std::string& path, const LioRunConfig& defaul
   }
   if (root.has("mapping")) {
     YamlReader y = root.child("mapping");
-    y.read("acc_cov", c.acc_cov);
-    y.read("gyr_cov", c.gyr_cov);
-    y.read("b_acc_cov", c.b_acc_cov);
-    y.read("b_gyr_cov", c.b_gyr_cov);
-    y.read("filter_size_surf", c.filter_size_surf);
-    y.read("filter_size_map", c.filter_size_map);
-    y.read("max_iteration", c.max_iteration);
-    y.read("det_range", c.max_range_m);
+    // Per-sample variances (FAST-LIO semantics): white noise > 0, a bias walk may be 0.
+    read_checked(y, "acc_cov", c.acc_cov, positive, "> 0 [(m/s²)²]");
+    read_checked(y, "gyr_cov", c.gyr_cov, positive, "> 0 [(rad/s)²]");
+    read_checked(y, "b_acc_cov", c.b_acc_cov, non_negative, ">= 0 [(m/s²)²]");
+    read_checked(y, "b_gyr_cov", c.b_gyr_cov, non_negative, ">= 0 [(rad/s)²]");
+    read_checked(y, "filter_size_surf", c.filter_size_surf, positive, "> 0 [m]");
+    read_checked(y, "filter_size_map", c.filter_size_map, positive, "> 0 [m]");
+    read_checked(y, "max_iteration", c.max_iteration, [](int n) { return n >= 1 && n <= 50; },
+                 "in [1, 50]");
+    read_checked(y, "det_range", c.max_range_m, positive, "> 0 [m]");
     accept<double>(y, "fov_degree");
     bool est = false;
     y.read("extrinsic_est_en", est);
     if (est) y.fail("extrinsic_est_en", "online extrinsic estimation is not supported; set false");
     Eigen::Vector3d t = c.T_imu_lidar.translation();
     y.read("extrinsic_T", t);
+    if (!t.allFinite()) y.fail("extrinsic_T", "expected 3 finite numbers [m]");
     std::vector<double> R;
     y.read("extrinsic_R", R);
     if (!R.empty()) {
       if (R.size() != 9) y.fail("extrinsic_R", "expected 9 numbers (row-major 3×3)");
       Eigen::Matrix3d M;
       M << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
-      if ((M * M.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || M.determinant() < 0)
+      // Written so that NaN entries fail too.
+      if (!((M * M.transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-3) ||
+          !(M.determinant() > 0.0))
         y.fail("extrinsic_R", "not a rotation matrix");
       c.T_imu_lidar.linear() = so3::normalized(M);
     }

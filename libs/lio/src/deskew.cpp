@@ -33,6 +33,32 @@ void push_node(std::vector<MotionNode>& nodes, double t, const Mat3& R, const Ve
 
 }  // namespace
 
+namespace {
+
+/// The samples the Bézier curves pass through: every sample except those closer than a
+/// quarter of the median spacing to the previously kept one. The segment's ends are
+/// interpolated at the scan boundaries and can fall within microseconds of a real sample;
+/// a triple with such a middle makes the interpolating control point blow up
+/// (C ∝ 1/(2μ_m(1−μ_m)), μ_m → 0).
+void curve_samples(const std::vector<ImuSample>& imu, std::vector<std::size_t>& keep) {
+  keep.clear();
+  std::vector<double> gaps;
+  gaps.reserve(imu.size());
+  for (std::size_t k = 0; k + 1 < imu.size(); ++k) {
+    const double dt = imu[k + 1].stamp_s - imu[k].stamp_s;
+    if (dt > 0.0) gaps.push_back(dt);
+  }
+  if (gaps.empty()) return;
+  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+  const double min_gap = 0.25 * gaps[gaps.size() / 2];
+  keep.push_back(0);
+  for (std::size_t k = 1; k < imu.size(); ++k) {
+    if (imu[k].stamp_s - imu[keep.back()].stamp_s >= min_gap) keep.push_back(k);
+  }
+}
+
+}  // namespace
+
 void build_motion_table(const std::vector<ImuSample>& imu, const NavState& x0, bool bezier,
                         int substeps, std::vector<MotionNode>& nodes) {
   EAROL_CHECK(imu.size() >= 2, "deskew needs at least two IMU samples, got " << imu.size());
@@ -41,7 +67,10 @@ void build_motion_table(const std::vector<ImuSample>& imu, const NavState& x0, b
   Vec3 p = x0.p_world_imu;
   Vec3 v = x0.v_world;
   const std::size_t n = imu.size();
-  const bool use_bezier = bezier && n >= 3;
+  std::vector<std::size_t> curve;
+  if (bezier) curve_samples(imu, curve);
+  const bool use_bezier = curve.size() >= 3;
+  std::size_t j = 0;  // curve interval [curve[j], curve[j+1]] holding the current time
   for (std::size_t k = 0; k + 1 < n; ++k) {
     const double t_a = imu[k].stamp_s;
     const double t_b = imu[k + 1].stamp_s;
@@ -58,17 +87,18 @@ void build_motion_table(const std::vector<ImuSample>& imu, const NavState& x0, b
       R = so3::normalized(R * so3::exp(omega * dt));
       continue;
     }
-    // The triple this interval belongs to: (k0, k0+1, k0+2) with k0 even, the last triple
-    // shifted back when the count is odd, so that every sample is used.
-    std::size_t k0 = k - (k % 2);
-    if (k0 + 2 >= n) k0 = n - 3;
-    const ImuSample& s0 = imu[k0];
-    const ImuSample& s1 = imu[k0 + 1];
-    const ImuSample& s2 = imu[k0 + 2];
     const double h = dt / substeps;
     for (int s = 0; s < substeps; ++s) {
       const double t0 = t_a + s * h;
       const double tm = t0 + 0.5 * h;
+      while (j + 2 < curve.size() && imu[curve[j + 1]].stamp_s <= tm) ++j;
+      // The triple this time belongs to: (j0, j0+1, j0+2) of the curve samples with j0
+      // even, the last triple shifted back when the count is odd, so every sample is used.
+      std::size_t j0 = j - (j % 2);
+      if (j0 + 2 >= curve.size()) j0 = curve.size() - 3;
+      const ImuSample& s0 = imu[curve[j0]];
+      const ImuSample& s1 = imu[curve[j0 + 1]];
+      const ImuSample& s2 = imu[curve[j0 + 2]];
       const Vec3 omega =
           bezier_through(s0.stamp_s, s0.gyro_imu, s1.stamp_s, s1.gyro_imu, s2.stamp_s,
                          s2.gyro_imu, tm) - x0.bias_gyro;

@@ -189,7 +189,10 @@ void Odometry::try_process_scans() {
     const ScanResult r = process_scan(scans_.front());
     scans_.pop_front();
     processed = true;
-    if (scan_callback_) scan_callback_(r, state());
+    // The callback sees the corrected state at the scan end, not the stale prediction.
+    if (scan_callback_) {
+      scan_callback_(r, make_state(x_, P_, t_core_, core_imu_.gyro_imu - x_.bias_gyro));
+    }
   }
   // Without scans the core follows the IMU one second behind, so the buffer stays bounded.
   if (scans_.empty() && !imu_buf_.empty() && imu_buf_.back().stamp_s - t_core_ > 2.0) {
@@ -393,6 +396,9 @@ void Odometry::update_map(const NavState& x) {
     for (const Vec3& p : scan_world_) coarse_.insert(p);
   }
   if (config_.keep_global_map) global_map_.insert(scan_world_);
+  const Eigen::Isometry3d T_world_map = this->T_world_map();
+  scan_world_out_.resize(scan_world_.size());
+  for (std::size_t i = 0; i < scan_world_.size(); ++i) scan_world_out_[i] = T_world_map * scan_world_[i];
   // Dynamic activation: only voxels near the vehicle stay in the matching layers.
   if (++scans_since_eviction_ >= 10) {
     scans_since_eviction_ = 0;
@@ -412,21 +418,48 @@ void Odometry::refine_tilt() {
 
 // --- Output ------------------------------------------------------------------------------
 
+Eigen::Isometry3d Odometry::T_world_map() const {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  if (!initialized_ || !(x_.gravity_world.norm() > 0.0)) return T;
+  // The smallest rotation taking the estimated gravity direction to −z: its axis is
+  // horizontal, so the levelling never changes yaw.
+  const Vec3 down = x_.gravity_world.normalized();
+  const Vec3 axis = down.cross(-Vec3::UnitZ());
+  const double s = axis.norm();
+  const double c = -down.z();
+  if (s > 1e-12) T.linear() = so3::exp(axis / s * std::atan2(s, c));
+  const Vec3& p0 = config_.initial_p_world_body;
+  T.translation() = p0 - T.linear() * p0;
+  return T;
+}
+
+std::vector<Vec3> Odometry::global_map_points() const {
+  std::vector<Vec3> pts = global_map_.points();
+  const Eigen::Isometry3d T = T_world_map();
+  for (Vec3& p : pts) p = T * p;
+  return pts;
+}
+
 OdometryState Odometry::make_state(const NavState& x, const Mat18& P, double t_s,
                                    const Vec3& omega_imu) const {
   OdometryState s;
   s.stamp_s = t_s;
-  Eigen::Isometry3d T_world_imu = Eigen::Isometry3d::Identity();
-  T_world_imu.linear() = x.R_world_imu;
-  T_world_imu.translation() = x.p_world_imu;
-  s.T_world_body = T_world_imu * T_body_imu_.inverse();
-  // v_body = v_imu + ω × (p_body − p_imu), ω in the world frame.
-  const Vec3 omega_world = x.R_world_imu * omega_imu;
-  s.v_world = x.v_world + omega_world.cross(s.T_world_body.translation() - x.p_world_imu);
+  Eigen::Isometry3d T_map_imu = Eigen::Isometry3d::Identity();
+  T_map_imu.linear() = x.R_world_imu;
+  T_map_imu.translation() = x.p_world_imu;
+  const Eigen::Isometry3d T_map_body = T_map_imu * T_body_imu_.inverse();
+  // v_body = v_imu + ω × (p_body − p_imu), ω in the map frame.
+  const Vec3 omega_map = x.R_world_imu * omega_imu;
+  const Vec3 v_map = x.v_world + omega_map.cross(T_map_body.translation() - x.p_world_imu);
+  // Outputs in the levelled world frame (T_world_map); the covariance stays in the filter's
+  // error-state coordinates (the levelling is a fraction of a degree).
+  const Eigen::Isometry3d T_world_map = this->T_world_map();
+  s.T_world_body = T_world_map * T_map_body;
+  s.v_world = T_world_map.linear() * v_map;
   s.omega_body = T_body_imu_.linear() * omega_imu;
   s.bias_acc = x.bias_acc;
   s.bias_gyro = x.bias_gyro;
-  s.gravity_world = x.gravity_world;
+  s.gravity_world = T_world_map.linear() * x.gravity_world;
   s.covariance = P;
   s.health = initialized_ ? health_ : OdometryHealth::kInitializing;
   s.degenerate_axes = degenerate_axes_;

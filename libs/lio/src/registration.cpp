@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "earol/core/math.hpp"
+
 namespace earol::lio {
 
 MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& p_imu,
@@ -49,6 +51,11 @@ MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& 
       // projection (nᵀu)² on the beam u would give grazing ground returns, whose footprint
       // error is largest, the largest weight (measured worse on the real pair).
       w = 1.0 / (pl.normal.dot(pl.covariance * pl.normal) + o.range_var_m2 + 1e-5);
+    }
+    if (o.robust_scale_m > 0.0) {
+      // Cauchy M-estimator by iteratively reweighted least squares: the weight is
+      // ρ'(r²) = 1 / (1 + r²/c²), recomputed at every iterate of the update.
+      w /= 1.0 + square(res / o.robust_scale_m);
     }
     const Vec6 J = point_to_plane_jacobian(x.R_world_imu, p, pl.normal);
     lin.HtWH.noalias() += (w * J) * J.transpose();

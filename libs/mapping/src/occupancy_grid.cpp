@@ -35,6 +35,63 @@ void dda_setup(const Eigen::Vector3d& qo, const Eigen::Vector3d& qd, const Eigen
 }
 
 
+/// floor() for |x| < 2^31, without a libm call.
+inline int fast_floor(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<double>(i) ? 1 : 0);
+}
+
+/// Sets in `bits` the storage slot of every window cell that the segment qo → qe crosses
+/// (continuous local cell coordinates; qo inside the window [0, n), co = floor(qo),
+/// ce = floor(qe)): the start cell, and for every cell-boundary plane x_a = p that the segment
+/// crosses, the cell it enters there. That is exactly the set of cells the Amanatides–Woo DDA
+/// visits, but the three axes are walked independently, so no step depends on the previous
+/// one (the DDA's choice of the nearest boundary is a serial chain of compares). Cells outside
+/// the window are skipped; slot_of[a][l] is the ring-buffer slot contribution of local index l.
+void mark_crossed_cells(const Eigen::Vector3d& qo, const Eigen::Vector3d& qe, const Eigen::Vector3i& co,
+                        const Eigen::Vector3i& ce, const Eigen::Vector3i& n, const std::uint32_t* const slot_of[3],
+                        std::uint64_t* bits) {
+  auto set = [bits](std::uint32_t s) { bits[s >> 6] |= std::uint64_t{1} << (s & 63u); };
+  set(slot_of[0][co.x()] + slot_of[1][co.y()] + slot_of[2][co.z()]);
+  const Eigen::Vector3d qd = qe - qo;
+  // Where the segment leaves the window (t ≤ 1): limits each axis's plane range (plus one plane
+  // of margin; the per-cell window test below is what is exact).
+  double t_exit = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    if (qd[a] > 0.0) t_exit = std::min(t_exit, (n[a] - qo[a]) / qd[a]);
+    if (qd[a] < 0.0) t_exit = std::min(t_exit, -qo[a] / qd[a]);
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (qd[a] == 0.0) continue;
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    const double rb = qd[b] / qd[a], rc = qd[c] / qd[a];
+    // Other coordinates on the plane x_a = p: q_b(p) = base_b + p · rb.
+    const double base_b = qo[b] - qo[a] * rb, base_c = qo[c] - qo[a] * rc;
+    const unsigned nb = static_cast<unsigned>(n[b]), nc = static_cast<unsigned>(n[c]);
+    const std::uint32_t* const sa = slot_of[a];
+    const std::uint32_t* const sb = slot_of[b];
+    const std::uint32_t* const sc = slot_of[c];
+    const int exit_cell = fast_floor(qo[a] + t_exit * qd[a]);
+    if (qd[a] > 0.0) {
+      // Entering cell e through plane p = e, for e = co+1 … ce.
+      const int last = std::min({ce[a], n[a] - 1, exit_cell + 1});
+      for (int e = co[a] + 1; e <= last; ++e) {
+        const double pl = static_cast<double>(e);
+        const int ib = fast_floor(base_b + pl * rb), ic = fast_floor(base_c + pl * rc);
+        if (static_cast<unsigned>(ib) < nb && static_cast<unsigned>(ic) < nc) set(sa[e] + sb[ib] + sc[ic]);
+      }
+    } else {
+      // Entering cell e through plane p = e + 1, for e = co−1 … ce.
+      const int last = std::max({ce[a], 0, exit_cell - 1});
+      for (int e = co[a] - 1; e >= last; --e) {
+        const double pl = static_cast<double>(e + 1);
+        const int ib = fast_floor(base_b + pl * rb), ic = fast_floor(base_c + pl * rc);
+        if (static_cast<unsigned>(ib) < nb && static_cast<unsigned>(ic) < nc) set(sa[e] + sb[ib] + sc[ic]);
+      }
+    }
+  }
+}
+
 float logit(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
 
 bool finite3(const Eigen::Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
@@ -86,7 +143,6 @@ OccupancyGrid::OccupancyGrid(const OccupancyGridConfig& config) : config_(config
                         config_.size_cells.z();
   log_odds_.assign(n, 0.0f);
   observed_.assign(n, 0);
-  scan_mark_.assign(n, 0);
   // Centre the window on the world origin until told otherwise.
   window_min_ = -config_.size_cells / 2;
 }
@@ -149,6 +205,15 @@ bool OccupancyGrid::recenter(const Eigen::Vector3d& p_world) {
   return true;
 }
 
+bool OccupancyGrid::recenter(const Eigen::Vector3d& p_world, const Eigen::Vector3i& tolerance_cells) {
+  EAROL_CHECK(finite3(p_world), "OccupancyGrid::recenter: position is not finite");
+  EAROL_CHECK((tolerance_cells.array() >= 0).all(),
+              "OccupancyGrid::recenter: tolerance must be non-negative, got " << tolerance_cells.transpose());
+  const Eigen::Vector3i off_centre = global_index(p_world) - (window_min_ + config_.size_cells / 2);
+  if ((off_centre.array().abs() <= tolerance_cells.array()).all()) return false;
+  return recenter(p_world);
+}
+
 CellState OccupancyGrid::state_local(int i, int j, int k) const {
   const std::size_t s = storage_index(i, j, k);
   if (!observed_[s]) return CellState::kUnknown;
@@ -207,6 +272,47 @@ void OccupancyGrid::set_box(const Eigen::Vector3d& min_world, const Eigen::Vecto
   ++version_;
 }
 
+void OccupancyGrid::occupancy_mask_storage(bool unknown_is_occupied, std::vector<std::uint8_t>& mask) const {
+  const std::size_t count = log_odds_.size();
+  mask.resize(count);
+  const float* const lo = log_odds_.data();
+  const std::uint8_t* const obs = observed_.data();
+  std::uint8_t* const out = mask.data();
+  const float l_occ = l_occ_;
+  const std::uint8_t unknown = unknown_is_occupied ? 1 : 0;
+  for (std::size_t s = 0; s < count; ++s) out[s] = obs[s] ? static_cast<std::uint8_t>(lo[s] > l_occ) : unknown;
+}
+
+void OccupancyGrid::refresh_occupancy_mask_storage(bool unknown_is_occupied, std::vector<std::uint8_t>& mask,
+                                                   std::vector<std::uint32_t>& changed_slots) const {
+  EAROL_CHECK(mask.size() == log_odds_.size(), "OccupancyGrid::refresh_occupancy_mask_storage: mask has "
+                                                   << mask.size() << " entries, the grid " << log_odds_.size());
+  const std::size_t count = log_odds_.size();
+  const float* const lo = log_odds_.data();
+  const std::uint8_t* const obs = observed_.data();
+  std::uint8_t* const out = mask.data();
+  const float l_occ = l_occ_;
+  const std::uint8_t unknown = unknown_is_occupied ? 1 : 0;
+  // Blocks of 64 slots: a branch-free compare, then a scan of the rare blocks that differ.
+  constexpr std::size_t kBlock = 64;
+  for (std::size_t begin = 0; begin < count; begin += kBlock) {
+    const std::size_t end = std::min(count, begin + kBlock);
+    std::uint8_t differs = 0;
+    for (std::size_t s = begin; s < end; ++s) {
+      const std::uint8_t v = obs[s] ? static_cast<std::uint8_t>(lo[s] > l_occ) : unknown;
+      differs |= static_cast<std::uint8_t>(v ^ out[s]);
+    }
+    if (!differs) continue;
+    for (std::size_t s = begin; s < end; ++s) {
+      const std::uint8_t v = obs[s] ? static_cast<std::uint8_t>(lo[s] > l_occ) : unknown;
+      if (v != out[s]) {
+        out[s] = v;
+        changed_slots.push_back(static_cast<std::uint32_t>(s));
+      }
+    }
+  }
+}
+
 std::vector<Eigen::Vector3i> OccupancyGrid::occupied_cells_local() const {
   std::vector<Eigen::Vector3i> out;
   const Eigen::Vector3i& n = config_.size_cells;
@@ -252,37 +358,26 @@ InsertResult OccupancyGrid::insert_scan(const Eigen::Vector3d& origin_world,
   // minus window_min exactly (subtracting an integer never crosses an integer boundary).
   const Eigen::Vector3d wmin = window_min_.cast<double>();
   auto to_local = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return p / res - wmin; };
-  // Per-scan marks: even = missed in this scan, odd = hit in this scan.
-  if (scan_counter_ >= std::numeric_limits<std::uint32_t>::max() - 4) {
-    std::fill(scan_mark_.begin(), scan_mark_.end(), 0u);
-    scan_counter_ = 0;
-  }
-  scan_counter_ += 2;
-  const std::uint32_t miss_mark = scan_counter_;
-  const std::uint32_t hit_mark = scan_counter_ + 1;
-
-  Eigen::Vector3i changed_min = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
-  Eigen::Vector3i changed_max = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
-  auto apply = [&](std::size_t s, float delta, const Eigen::Vector3i& local) {
-    const bool was_occ = observed_[s] && log_odds_[s] > l_occ_;
-    log_odds_[s] = std::clamp(log_odds_[s] + delta, l_min_, l_max_);
-    observed_[s] = 1;
-    const bool is_occ = log_odds_[s] > l_occ_;
-    if (was_occ != is_occ) {
-      ++result.cells_changed_state;
-      changed_min = changed_min.cwiseMin(local);
-      changed_max = changed_max.cwiseMax(local);
-    }
-  };
+  // Two passes over the rays mark per-scan bits only (one bit per storage slot, 1/32 of the
+  // cell array, so the ray walks stay in cache); a third pass then applies the log-odds
+  // updates in storage order. Each cell gets at most one update per scan and a hit wins over
+  // a miss (OctoMap's discrete insert). Deferring the updates turns one cache miss per
+  // traversed cell into a sequential sweep over the touched slots.
+  const std::size_t words = (log_odds_.size() + 63) / 64;
+  hit_bits_.assign(words, 0);
+  ray_bits_.assign(words, 0);
+  std::uint64_t* const hit_bits = hit_bits_.data();
+  std::uint64_t* const ray_bits = ray_bits_.data();
 
   // Sensor origin in continuous local cell coordinates.
   const Eigen::Vector3d qo = to_local(origin_world);
   const Eigen::Vector3i co(floor_to_int(qo.x()), floor_to_int(qo.y()), floor_to_int(qo.z()));
   const double min_r2 = config_.min_range_m * config_.min_range_m;
   const double max_r = config_.max_range_m;
+  const std::size_t nx = static_cast<std::size_t>(n.x());
+  const std::size_t nxy = nx * static_cast<std::size_t>(n.y());
 
   // Pass 1: hits (they win over misses of the same scan).
-  hit_cells_.clear();
   for (const Eigen::Vector3d& p : points_world) {
     if (!finite3(p)) {
       ++result.points_non_finite;
@@ -299,15 +394,21 @@ InsertResult OccupancyGrid::insert_scan(const Eigen::Vector3d& origin_world,
     const Eigen::Vector3i c(floor_to_int(q.x()), floor_to_int(q.y()), floor_to_int(q.z()));
     if ((c.array() < 0).any() || (c.array() >= n.array()).any()) continue;
     const std::size_t s = storage_index(c.x(), c.y(), c.z());
-    if (scan_mark_[s] != hit_mark) {
-      scan_mark_[s] = hit_mark;
-      hit_cells_.push_back(static_cast<std::uint32_t>(s));
-      apply(s, l_hit_, c);
-      ++result.cells_hit;
-    }
+    hit_bits[s >> 6] |= std::uint64_t{1} << (s & 63);
   }
 
-  // Pass 2: misses along every ray (Amanatides & Woo 1987), at most once per cell.
+  // Pass 2: cells crossed by every ray (the set the Amanatides–Woo DDA visits), as bits.
+  for (int a = 0; a < 3; ++a) {
+    slot_of_local_[a].resize(static_cast<std::size_t>(n[a]));
+    const std::uint32_t stride = a == 0 ? 1u : a == 1 ? static_cast<std::uint32_t>(nx) : static_cast<std::uint32_t>(nxy);
+    for (int l = 0; l < n[a]; ++l) {
+      int w = l + offset_[a];
+      if (w >= n[a]) w -= n[a];
+      slot_of_local_[a][static_cast<std::size_t>(l)] = static_cast<std::uint32_t>(w) * stride;
+    }
+  }
+  const std::uint32_t* const slot_of[3] = {slot_of_local_[0].data(), slot_of_local_[1].data(),
+                                           slot_of_local_[2].data()};
   for (const Eigen::Vector3d& p : points_world) {
     if (!finite3(p)) continue;
     Eigen::Vector3d d = p - origin_world;
@@ -321,46 +422,50 @@ InsertResult OccupancyGrid::insert_scan(const Eigen::Vector3d& origin_world,
     }
     ++result.points_inserted;
     const Eigen::Vector3d qe = to_local(truncated ? Eigen::Vector3d(origin_world + d) : p);
-    const Eigen::Vector3d qd = qe - qo;  // direction in cell units, t ∈ [0, 1]
     const Eigen::Vector3i ce(floor_to_int(qe.x()), floor_to_int(qe.y()), floor_to_int(qe.z()));
     const bool end_inside = (ce.array() >= 0).all() && (ce.array() < n.array()).all();
     if (!end_inside) ++result.points_clipped;
+    // The end cell of an in-range return is marked too: its hit bit wins in pass 3.
+    mark_crossed_cells(qo, qe, co, ce, n, slot_of, ray_bits);
+  }
 
-    Eigen::Vector3i c = co;
-    int step[3];
-    double t_max[3], t_delta[3];
-    dda_setup(qo, qd, c, step, t_max, t_delta);
-    // Ring-buffer coordinates, stepped alongside c.
-    int s3[3];
-    for (int a = 0; a < 3; ++a) {
-      s3[a] = c[a] + offset_[a];
-      if (s3[a] >= n[a]) s3[a] -= n[a];
-    }
-    const std::size_t nx = static_cast<std::size_t>(n.x());
-    const std::size_t nxy = nx * static_cast<std::size_t>(n.y());
-    while (true) {
-      const bool at_end = c == ce;
-      if (at_end && !truncated) break;  // the end cell is the hit
-      const std::size_t s = static_cast<std::size_t>(s3[0]) + nx * static_cast<std::size_t>(s3[1]) +
-                            nxy * static_cast<std::size_t>(s3[2]);
-      const std::uint32_t m = scan_mark_[s];
-      if (m != miss_mark && m != hit_mark) {
-        scan_mark_[s] = miss_mark;
-        apply(s, l_miss_, c);
-        ++result.cells_missed;
-      }
-      if (at_end) break;
-      const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-      if (t_max[a] > 1.0) break;  // numerical guard: the segment ends inside this cell
-      c[a] += step[a];
-      if (c[a] < 0 || c[a] >= n[a]) break;  // left the window
-      t_max[a] += t_delta[a];
-      s3[a] += step[a];
-      if (s3[a] >= n[a]) s3[a] -= n[a];
-      if (s3[a] < 0) s3[a] += n[a];
+  // Pass 3: apply hits, then misses on crossed cells that were not hit, in storage order.
+  changed_slots_.clear();
+  float* const lo = log_odds_.data();
+  std::uint8_t* const obs = observed_.data();
+  const float l_min = l_min_, l_max = l_max_, l_occ = l_occ_;
+  auto apply = [&](std::size_t slot, float delta) {
+    const float before = lo[slot];
+    const bool was_occ = obs[slot] && before > l_occ;
+    const float after = std::clamp(before + delta, l_min, l_max);
+    lo[slot] = after;
+    obs[slot] = 1;
+    if (was_occ != (after > l_occ)) changed_slots_.push_back(static_cast<std::uint32_t>(slot));
+  };
+  for (std::size_t w = 0; w < words; ++w) {
+    std::uint64_t hits = hit_bits[w];
+    std::uint64_t misses = ray_bits[w] & ~hits;
+    if ((hits | misses) == 0) continue;
+    result.cells_hit += __builtin_popcountll(hits);
+    result.cells_missed += __builtin_popcountll(misses);
+    std::uint64_t any = hits | misses;
+    while (any) {
+      const int b = __builtin_ctzll(any);
+      any &= any - 1;
+      const std::uint64_t bit = std::uint64_t{1} << b;
+      apply(w * 64 + static_cast<std::size_t>(b), (hits & bit) ? l_hit_ : l_miss_);
     }
   }
 
+  // Local box of the flipped cells (storage slot → local index: undo the ring offset).
+  result.cells_changed_state = static_cast<int>(changed_slots_.size());
+  Eigen::Vector3i changed_min = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+  Eigen::Vector3i changed_max = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+  for (const std::uint32_t slot : changed_slots_) {
+    const Eigen::Vector3i l = local_of_storage(slot);
+    changed_min = changed_min.cwiseMin(l);
+    changed_max = changed_max.cwiseMax(l);
+  }
   if (result.cells_changed_state > 0) {
     result.changed_min_index = changed_min + window_min_;
     result.changed_max_index = changed_max + window_min_;

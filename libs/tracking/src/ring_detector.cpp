@@ -1,7 +1,17 @@
-// RingDetector: crop → ground removal → Euclidean clustering → RANSAC of a 3-D circle
-// through 3 sampled points (the model of PCL's SACMODEL_CIRCLE3D, written here so that it is
-// deterministic, quiet — PCL's sampler prints on degenerate samples — and radius-aware before
-// scoring) → Gauss–Newton refinement and plausibility checks.
+// RingDetector: crop → ground removal → Euclidean clustering → wall-plane removal in oversized
+// clusters → RANSAC of a 3-D circle (the model of PCL's SACMODEL_CIRCLE3D, written here so that
+// it is deterministic, quiet — PCL's sampler prints on degenerate samples — and aware of the
+// known radius and of the ring's hole while scoring) → Levenberg–Marquardt refinement with the
+// known radius → band correction and plausibility checks.
+//
+// Why these steps (per-frame diagnosis on the simulator's MID360 scans, benchmarks/RESULTS.md):
+// one 0.1 s MID360 frame puts only 12–40 returns on a 1 m ring at 4–5 m, in strokes ~0.3 m
+// apart, so a tight clustering splits the ring; in the maze the ring's cluster merges with
+// the walls and crates it passes, and with its own mast and chassis everywhere. Plain
+// "most inliers" RANSAC then locks onto circles drawn through the chassis or a wall. Hence:
+// a wide clustering tolerance, large planes removed before the circle search, samples no
+// farther apart than the ring's diameter and a score that penalises points inside the hole.
+//
 // Euclidean clustering is exact (same partition as PCL's EuclideanClusterExtraction, checked
 // in the tests) but runs on a hash grid with cell-level union-find: with cells of edge
 // tolerance/√3 the points of a cell are always connected, so dense surfaces cost one check per
@@ -14,6 +24,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
 #include <unordered_map>
 
 #include "earol/core/error.hpp"
@@ -21,46 +32,84 @@
 namespace earol::tracking {
 
 void RingDetectorConfig::validate() const {
-  EAROL_CHECK(ring_radius_m > 0.0, "ring_detector.ring_radius_m must be positive, got " << ring_radius_m);
-  EAROL_CHECK(radius_tolerance_m > 0.0 && radius_tolerance_m < ring_radius_m,
-              "ring_detector.radius_tolerance_m must be in (0, ring_radius_m), got " << radius_tolerance_m);
+  EAROL_CHECK(ring_radius_m > 0.0 && std::isfinite(ring_radius_m),
+              "ring_detector.ring_radius_m must be positive, got " << ring_radius_m);
+  EAROL_CHECK(
+      radius_tolerance_m > 0.0 && radius_tolerance_m < ring_radius_m,
+      "ring_detector.radius_tolerance_m must be in (0, ring_radius_m), got " << radius_tolerance_m);
   EAROL_CHECK(ring_band_m >= 0.0, "ring_detector.ring_band_m must be >= 0, got " << ring_band_m);
   EAROL_CHECK(max_range_m > min_range_m && min_range_m >= 0.0,
-              "ring_detector: need 0 <= min_range_m < max_range_m, got " << min_range_m << ", " << max_range_m);
+              "ring_detector: need 0 <= min_range_m < max_range_m, got " << min_range_m << ", "
+                                                                         << max_range_m);
   EAROL_CHECK(ground_cell_m > 0.0, "ring_detector.ground_cell_m must be positive");
   EAROL_CHECK(ground_height_m >= 0.0, "ring_detector.ground_height_m must be >= 0");
   EAROL_CHECK(cluster_tolerance_m > 0.0, "ring_detector.cluster_tolerance_m must be positive");
+  EAROL_CHECK(fine_cluster_tolerance_m > 0.0 && fine_cluster_tolerance_m <= cluster_tolerance_m,
+              "ring_detector.fine_cluster_tolerance_m must be in (0, cluster_tolerance_m], got "
+                  << fine_cluster_tolerance_m);
   EAROL_CHECK(min_cluster_points >= 3 && max_cluster_points >= min_cluster_points,
               "ring_detector: need 3 <= min_cluster_points <= max_cluster_points");
+  EAROL_CHECK(min_cluster_extent_m >= 0.0 && min_cluster_extent_m < 2.0 * ring_radius_m,
+              "ring_detector.min_cluster_extent_m must be in [0, ring diameter), got "
+                  << min_cluster_extent_m);
   EAROL_CHECK(max_cluster_extent_m > 2.0 * ring_radius_m,
-              "ring_detector.max_cluster_extent_m must exceed the ring diameter, got " << max_cluster_extent_m);
+              "ring_detector.max_cluster_extent_m must exceed the ring diameter, got "
+                  << max_cluster_extent_m);
+  EAROL_CHECK(plane_threshold_m > 0.0, "ring_detector.plane_threshold_m must be positive");
+  EAROL_CHECK(plane_min_extent_m > 2.0 * ring_radius_m,
+              "ring_detector.plane_min_extent_m must exceed the ring diameter (or the ring is "
+              "removed), got "
+                  << plane_min_extent_m);
+  EAROL_CHECK(plane_min_points >= 3, "ring_detector.plane_min_points must be >= 3");
+  EAROL_CHECK(max_planes >= 0 && plane_iterations >= 1,
+              "ring_detector: need max_planes >= 0, plane_iterations >= 1");
   EAROL_CHECK(ransac_threshold_m > 0.0, "ring_detector.ransac_threshold_m must be positive");
   EAROL_CHECK(ransac_iterations >= 1, "ring_detector.ransac_iterations must be >= 1");
+  EAROL_CHECK(
+      ransac_voxel_m >= 0.0 && ransac_voxel_m < ransac_threshold_m * 2.0,
+      "ring_detector.ransac_voxel_m must be in [0, 2 ransac_threshold_m), got " << ransac_voxel_m);
+  EAROL_CHECK(max_normal_tilt_deg >= 0.0 && max_normal_tilt_deg <= 90.0,
+              "ring_detector.max_normal_tilt_deg must be in [0, 90], got " << max_normal_tilt_deg);
+  EAROL_CHECK(min_sample_spacing_m >= 0.0 && min_sample_spacing_m < ring_radius_m,
+              "ring_detector.min_sample_spacing_m must be in [0, ring_radius_m)");
+  EAROL_CHECK(hole_weight >= 0.0 && shell_weight >= 0.0,
+              "ring_detector: hole_weight and shell_weight must be >= 0");
   EAROL_CHECK(min_inliers >= 3, "ring_detector.min_inliers must be >= 3");
-  EAROL_CHECK(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0, "ring_detector.min_inlier_ratio must be in [0, 1]");
-  EAROL_CHECK(min_arc_coverage >= 0.0 && min_arc_coverage <= 1.0, "ring_detector.min_arc_coverage must be in [0, 1]");
+  EAROL_CHECK(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0,
+              "ring_detector.min_inlier_ratio must be in [0, 1]");
+  EAROL_CHECK(min_arc_coverage >= 0.0 && min_arc_coverage <= 1.0,
+              "ring_detector.min_arc_coverage must be in [0, 1]");
   EAROL_CHECK(max_rms_m > 0.0, "ring_detector.max_rms_m must be positive");
-  EAROL_CHECK(max_hole_fraction >= 0.0, "ring_detector.max_hole_fraction must be >= 0");
+  EAROL_CHECK(max_hole_fraction >= 0.0 && max_shell_fraction >= 0.0,
+              "ring_detector: max_hole_fraction and max_shell_fraction must be >= 0");
   EAROL_CHECK(min_inplane_spread_m >= 0.0 && min_inplane_spread_m < ring_radius_m,
               "ring_detector.min_inplane_spread_m must be in [0, ring_radius_m)");
 }
 
 const char* to_string(RingDetectionResult::Status status) {
   switch (status) {
-    case RingDetectionResult::Status::kDetected: return "detected";
-    case RingDetectionResult::Status::kNoRing: return "no ring";
-    case RingDetectionResult::Status::kEmptyScan: return "empty scan";
-    case RingDetectionResult::Status::kNoValidPoints: return "no valid points";
-    case RingDetectionResult::Status::kInvalidOrigin: return "invalid sensor origin";
+    case RingDetectionResult::Status::kDetected:
+      return "detected";
+    case RingDetectionResult::Status::kNoRing:
+      return "no ring";
+    case RingDetectionResult::Status::kEmptyScan:
+      return "empty scan";
+    case RingDetectionResult::Status::kNoValidPoints:
+      return "no valid points";
+    case RingDetectionResult::Status::kInvalidOrigin:
+      return "invalid sensor origin";
   }
   return "unknown";
 }
 
 namespace {
 
+using Points = std::vector<Eigen::Vector3d>;
+
 /// Two unit vectors completing n to an orthonormal basis.
 void tangent_basis(const Eigen::Vector3d& n, Eigen::Vector3d& u, Eigen::Vector3d& v) {
-  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d a =
+      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   u = n.cross(a).normalized();
   v = n.cross(u);
 }
@@ -77,59 +126,379 @@ bool circle_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
   return true;
 }
 
+/// Largest side of the bounding box of the indexed points.
+double extent_of(const Points& cloud, const std::vector<int>& idx) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (int i : idx) {
+    lo = lo.cwiseMin(cloud[static_cast<std::size_t>(i)]);
+    hi = hi.cwiseMax(cloud[static_cast<std::size_t>(i)]);
+  }
+  return idx.empty() ? 0.0 : (hi - lo).maxCoeff();
+}
+
+/// One point per occupied voxel of edge voxel_m (the first one met), order kept; voxel_m = 0
+/// keeps every point.
+Points voxel_downsample(const Points& pts, double voxel_m) {
+  if (voxel_m <= 0.0) return pts;
+  std::unordered_map<std::uint64_t, int> seen;
+  seen.reserve(pts.size());
+  Points out;
+  out.reserve(pts.size());
+  for (const Eigen::Vector3d& p : pts) {
+    const Eigen::Vector3d q = p / voxel_m;
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(q.x())) & 0x1fffff)) |
+        (static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(q.y())) & 0x1fffff)
+         << 21) |
+        (static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(q.z())) & 0x1fffff) << 42);
+    if (seen.emplace(key, 1).second) out.push_back(p);
+  }
+  return out;
+}
+
+/// Three distinct indices in [0, n) whose points are between min_d and max_d apart pairwise;
+/// false after a bounded number of draws.
+bool sample_triple(const Points& pts, double min_d, double max_d, std::mt19937& rng, int& i, int& j,
+                   int& k, const std::vector<int>* pool = nullptr) {
+  const int n = pool ? static_cast<int>(pool->size()) : static_cast<int>(pts.size());
+  if (n < 3) return false;
+  std::uniform_int_distribution<int> uniform(0, n - 1);
+  auto pick = [&](std::mt19937& g) {
+    return pool ? (*pool)[static_cast<std::size_t>(uniform(g))] : uniform(g);
+  };
+  const double min2 = min_d * min_d, max2 = max_d * max_d;
+  auto ok = [&](int a, int b) {
+    const double d2 =
+        (pts[static_cast<std::size_t>(a)] - pts[static_cast<std::size_t>(b)]).squaredNorm();
+    return a != b && d2 >= min2 && d2 <= max2;
+  };
+  for (int attempt = 0; attempt < 30; ++attempt) {
+    i = pick(rng);
+    j = pick(rng);
+    if (!ok(i, j)) continue;
+    for (int a2 = 0; a2 < 4; ++a2) {
+      k = pick(rng);
+      if (ok(i, k) && ok(j, k)) return true;
+    }
+  }
+  return false;
+}
+
+// ---- Step 4: wall removal ------------------------------------------------------------------
+
+/// Removes from `idx` (indices into cloud) the connected patches of large planes: repeated
+/// plane RANSAC with locally sampled triples; a plane's inliers are split into connected
+/// components and only components larger than plane_min_extent_m go, so a ring near (or
+/// coplanar with) a wall keeps its points. Returns the number of patches removed.
+int remove_large_planes(const Points& cloud, std::vector<int>& idx, const RingDetectorConfig& c,
+                        std::mt19937& rng) {
+  int removed = 0;
+  for (int plane = 0; plane < c.max_planes && static_cast<int>(idx.size()) >= c.plane_min_points;
+       ++plane) {
+    Points pts;
+    pts.reserve(idx.size());
+    for (int i : idx) pts.push_back(cloud[static_cast<std::size_t>(i)]);
+    // Hypotheses are sampled and scored on a 0.1 m voxel subset (walls are dense), applied to all.
+    const Points sub = voxel_downsample(pts, 0.1);
+    int best_count = 0;
+    Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+    double best_d = 0.0;
+    for (int it = 0; it < c.plane_iterations; ++it) {
+      int a = 0, b = 0, k = 0;
+      if (!sample_triple(sub, 0.1, c.plane_min_extent_m, rng, a, b, k)) break;
+      const Eigen::Vector3d& pa = sub[static_cast<std::size_t>(a)];
+      Eigen::Vector3d n =
+          (sub[static_cast<std::size_t>(b)] - pa).cross(sub[static_cast<std::size_t>(k)] - pa);
+      if (n.norm() < 1e-6) continue;
+      n.normalize();
+      const double d = n.dot(pa);
+      int count = 0;
+      for (const Eigen::Vector3d& p : sub) count += std::abs(n.dot(p) - d) <= c.plane_threshold_m;
+      if (count > best_count) {
+        best_count = count;
+        best_n = n;
+        best_d = d;
+      }
+    }
+    best_count = 0;
+    for (const Eigen::Vector3d& p : pts)
+      best_count += std::abs(best_n.dot(p) - best_d) <= c.plane_threshold_m;
+    if (best_count < c.plane_min_points) break;
+    std::vector<int> inliers;  // positions in pts / idx
+    Points inlier_pts;
+    for (std::size_t q = 0; q < pts.size(); ++q)
+      if (std::abs(best_n.dot(pts[q]) - best_d) <= c.plane_threshold_m) {
+        inliers.push_back(static_cast<int>(q));
+        inlier_pts.push_back(pts[q]);
+      }
+    const std::vector<std::vector<int>> patches =
+        euclidean_clusters(inlier_pts, c.fine_cluster_tolerance_m, c.plane_min_points,
+                           static_cast<int>(inlier_pts.size()));
+    std::vector<char> drop(idx.size(), 0);
+    int dropped_here = 0;
+    for (const std::vector<int>& patch : patches) {
+      if (extent_of(inlier_pts, patch) <= c.plane_min_extent_m) continue;
+      for (int q : patch) drop[static_cast<std::size_t>(inliers[static_cast<std::size_t>(q)])] = 1;
+      ++dropped_here;
+    }
+    if (dropped_here == 0) break;  // the dominant plane is small: nothing wall-like is left
+    removed += dropped_here;
+    std::vector<int> kept;
+    kept.reserve(idx.size());
+    for (std::size_t q = 0; q < idx.size(); ++q)
+      if (!drop[q]) kept.push_back(idx[q]);
+    idx.swap(kept);
+  }
+  return removed;
+}
+
+// ---- Step 5: circle RANSAC -----------------------------------------------------------------
+
+/// Indices of the points of `sub` that do not lie on a 2-D surface of `all`: fewer than 5
+/// neighbours within radius_m (too sparse to tell), or a second principal standard deviation
+/// of the neighbourhood below max_sigma_m. The ring's band is 3–8 cm wide, a wall, crate or
+/// chassis face spreads over the whole ball (σ₂ ≈ radius/2). Used to guide the sampling only.
+std::vector<int> thin_points(const Points& sub, const Points& all, double radius_m,
+                             double max_sigma_m) {
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const Eigen::Vector3d q = p / radius_m;
+    return (static_cast<std::uint64_t>((static_cast<std::int64_t>(std::floor(q.x())) + dx) &
+                                       0x1fffff)) |
+           (static_cast<std::uint64_t>((static_cast<std::int64_t>(std::floor(q.y())) + dy) &
+                                       0x1fffff)
+            << 21) |
+           (static_cast<std::uint64_t>((static_cast<std::int64_t>(std::floor(q.z())) + dz) &
+                                       0x1fffff)
+            << 42);
+  };
+  for (std::size_t i = 0; i < all.size(); ++i)
+    grid[key(all[i], 0, 0, 0)].push_back(static_cast<int>(i));
+  std::vector<int> thin;
+  const double r2 = radius_m * radius_m;
+  for (std::size_t q = 0; q < sub.size(); ++q) {
+    const Eigen::Vector3d& p = sub[q];
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    int count = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = grid.find(key(p, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (int i : it->second) {
+            const Eigen::Vector3d d = all[static_cast<std::size_t>(i)] - p;
+            if (d.squaredNorm() > r2) continue;
+            sum += d;
+            outer += d * d.transpose();
+            ++count;
+          }
+        }
+    if (count < 5) {
+      thin.push_back(static_cast<int>(q));
+      continue;
+    }
+    const Eigen::Vector3d mean = sum / count;
+    const Eigen::Matrix3d cov = outer / count - mean * mean.transpose();
+    const double sigma2 = std::sqrt(
+        std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov, Eigen::EigenvaluesOnly)
+                          .eigenvalues()(1)));
+    if (sigma2 < max_sigma_m) thin.push_back(static_cast<int>(q));
+  }
+  return thin;
+}
+
 struct CircleModel {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double radius = 0.0;
   int inliers = 0;
+  int in_hole = 0;
+  int in_shell = 0;
+  double score = -1e300;
 };
 
-/// RANSAC over minimal 3-point samples; hypotheses outside the radius limits are discarded
-/// before scoring. Adaptive iteration count for 99 % confidence, capped at max_iterations.
-CircleModel ransac_circle(const std::vector<Eigen::Vector3d>& pts, double r_min, double r_max,
-                          double threshold, int max_iterations, std::mt19937& rng) {
+/// Support of a circle hypothesis. The ring is a thin band in free space, so the score
+/// combines three kinds of evidence:
+///  - inliers within `threshold`, binned by angle around the circle (36 bins of 10°), each bin
+///    counting at most twice: sparse returns spread around the ring (inlier count and arc
+///    coverage) outweigh a dense patch that a circle grazes;
+///  - points inside the hole (in the plane, |axial| < 0.1 m, ρ < 0.6 r) count against it;
+///  - points in the shell around the band (1.5–3 thresholds from the circle) count against it:
+///    a circle drawn across a surface (chassis, crate, wall) has neighbours there, a ring has
+///    none but its mast.
+void count_support(const Points& pts, CircleModel& m, const RingDetectorConfig& c) {
+  const double t = c.ransac_threshold_m;
+  const double r_hole = 0.6 * m.radius;
+  const double reach2 = std::pow(m.radius + 3.0 * t, 2);
+  Eigen::Vector3d u, v;
+  tangent_basis(m.normal, u, v);
+  std::array<int, 36> bins{};
+  m.inliers = 0;
+  m.in_hole = 0;
+  m.in_shell = 0;
+  for (const Eigen::Vector3d& p : pts) {
+    const Eigen::Vector3d d = p - m.center;
+    const double d2 = d.squaredNorm();
+    if (d2 > reach2) continue;
+    const double a = d.dot(m.normal);
+    const double rho = std::sqrt(std::max(0.0, d2 - a * a));
+    const double e2 = a * a + (rho - m.radius) * (rho - m.radius);
+    if (e2 <= t * t) {
+      ++m.inliers;
+      const int b = std::clamp(
+          static_cast<int>((std::atan2(d.dot(v), d.dot(u)) + M_PI) / (2.0 * M_PI) * 36.0), 0, 35);
+      ++bins[static_cast<std::size_t>(b)];
+    } else if (e2 > 2.25 * t * t && e2 <= 9.0 * t * t) {
+      ++m.in_shell;
+    } else if (std::abs(a) < 0.1 && rho < r_hole) {
+      ++m.in_hole;
+    }
+  }
+  double s = 0.0;
+  for (int b : bins) s += std::min(b, 2);
+  m.score = s - c.hole_weight * m.in_hole - c.shell_weight * m.in_shell;
+}
+
+/// Two-point hypotheses for an upright ring (horizontal axis) of the known radius r: the
+/// axis is ẑ × (p2 − p1), and the centre lies in the ring's plane on the chord's bisector,
+/// √(r² − (d/2)²) from its midpoint, on either side. A 2-point sample is all-inlier with
+/// probability w² instead of w³ (w: the ring's share of the cluster), which decides whether a
+/// ring in a cluster dominated by its chassis and nearby crates is sampled at all.
+int upright_circles(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, double r,
+                    std::array<CircleModel, 2>& out) {
+  const Eigen::Vector3d delta = p2 - p1;
+  const double d = delta.norm();
+  if (d >= 2.0 * r || d < 1e-6) return 0;
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ().cross(delta);
+  if (n.norm() < 0.05 * d) return 0;  // a (nearly) vertical chord leaves the axis undetermined
+  n.normalize();
+  const Eigen::Vector3d m = n.cross(delta / d);
+  const double h = std::sqrt(r * r - 0.25 * d * d);
+  const Eigen::Vector3d mid = 0.5 * (p1 + p2);
+  for (int s = 0; s < 2; ++s) {
+    out[static_cast<std::size_t>(s)].center = mid + (s == 0 ? h : -h) * m;
+    out[static_cast<std::size_t>(s)].normal = n;
+    out[static_cast<std::size_t>(s)].radius = r;
+  }
+  return 2;
+}
+
+/// RANSAC over minimal samples whose points are at most a diameter apart: 3-point circles
+/// (any orientation within the tilt limit, radius within the tolerance) alternating, when the
+/// tilt limit allows upright rings, with 2-point upright circles of the known radius. The
+/// refinement afterwards frees the orientation. Adaptive iteration count for 99 % confidence
+/// of the 2-point (else 3-point) sampler.
+CircleModel ransac_circle(const Points& pts, const std::vector<int>& thin,
+                          const RingDetectorConfig& c, std::mt19937& rng) {
   CircleModel best;
   const int n = static_cast<int>(pts.size());
   if (n < 3) return best;
-  std::uniform_int_distribution<int> pick(0, n - 1);
-  int needed = max_iterations;
-  for (int it = 0; it < needed && it < max_iterations; ++it) {
-    const int i = pick(rng), j = pick(rng), k = pick(rng);
-    if (i == j || j == k || i == k) continue;
-    CircleModel m;
-    if (!circle_through(pts[static_cast<std::size_t>(i)], pts[static_cast<std::size_t>(j)],
-                        pts[static_cast<std::size_t>(k)], m.center, m.normal, m.radius))
-      continue;
-    if (m.radius < r_min || m.radius > r_max) continue;
-    for (const Eigen::Vector3d& p : pts) m.inliers += point_to_circle_distance(p, m.center, m.normal, m.radius) <= threshold;
-    if (m.inliers > best.inliers) {
+  const double r_min = c.ring_radius_m - c.radius_tolerance_m,
+               r_max = c.ring_radius_m + c.radius_tolerance_m;
+  const double max_nz = std::sin(c.max_normal_tilt_deg * M_PI / 180.0) + 1e-9;
+  const bool upright = c.max_normal_tilt_deg < 89.0;
+  const double max_d = 2.0 * (c.ring_radius_m + c.ransac_threshold_m);
+  int needed = c.ransac_iterations;
+  std::array<CircleModel, 2> models;
+  for (int it = 0; it < needed; ++it) {
+    int i = 0, j = 0, k = 0;
+    // Three of four samples are drawn from the points off surfaces (guided sampling), one from all.
+    const bool guided = it % 4 != 3 && thin.size() >= 3;
+    if (!sample_triple(pts, c.min_sample_spacing_m, max_d, rng, i, j, k,
+                       guided ? &thin : nullptr)) {
+      if (guided) continue;
+      break;
+    }
+    int count = 0;
+    if (upright && it % 2 == 0) {
+      count = upright_circles(pts[static_cast<std::size_t>(i)], pts[static_cast<std::size_t>(j)],
+                              c.ring_radius_m, models);
+    } else if (circle_through(pts[static_cast<std::size_t>(i)], pts[static_cast<std::size_t>(j)],
+                              pts[static_cast<std::size_t>(k)], models[0].center, models[0].normal,
+                              models[0].radius) &&
+               models[0].radius >= r_min && models[0].radius <= r_max &&
+               std::abs(models[0].normal.z()) <= max_nz) {
+      models[0].radius = c.ring_radius_m;  // score the known ring, not the noisy circumcircle
+      count = 1;
+    }
+    for (int h = 0; h < count; ++h) {
+      CircleModel& m = models[static_cast<std::size_t>(h)];
+      count_support(pts, m, c);
+      if (m.score <= best.score) continue;
       best = m;
-      const double w = static_cast<double>(best.inliers) / n;
-      const double denom = std::log(std::max(1e-12, 1.0 - w * w * w));
-      needed = denom < 0.0 ? static_cast<int>(std::ceil(std::log(0.01) / denom)) : max_iterations;
+      const double w = std::min(
+          1.0, std::max(1.0, static_cast<double>(best.inliers - best.in_hole - best.in_shell)) /
+                   std::max<double>(3.0, static_cast<double>(thin.size())));
+      const double p_good = upright ? 0.5 * w * w : w * w * w;
+      const double denom = std::log(std::max(1e-12, 1.0 - p_good));
+      needed = std::min(c.ransac_iterations,
+                        std::max(50, static_cast<int>(std::ceil(std::log(0.01) / denom))));
     }
   }
   return best;
 }
 
+/// Why a candidate cluster was not accepted (for the result's message).
+enum Reject {
+  kTilt,
+  kTooFewInliers,
+  kLowRatio,
+  kRadius,
+  kRms,
+  kCoverage,
+  kSpread,
+  kHole,
+  kShell,
+  kRejectCount
+};
+const char* reject_name(int r) {
+  switch (r) {
+    case kTilt:
+      return "axis tilted";
+    case kTooFewInliers:
+      return "too few inliers";
+    case kLowRatio:
+      return "low inlier share";
+    case kRadius:
+      return "radius off";
+    case kRms:
+      return "large residual";
+    case kCoverage:
+      return "short arc";
+    case kSpread:
+      return "narrow spread";
+    case kHole:
+      return "filled hole";
+    case kShell:
+      return "surface around the band";
+    default:
+      return "other";
+  }
+}
+
 }  // namespace
 
-std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector3d>& points, double tolerance_m,
-                                                 int min_points, int max_points) {
-  EAROL_CHECK(tolerance_m > 0.0, "euclidean_clusters: tolerance must be positive, got " << tolerance_m);
+std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector3d>& points,
+                                                 double tolerance_m, int min_points,
+                                                 int max_points) {
+  EAROL_CHECK(tolerance_m > 0.0,
+              "euclidean_clusters: tolerance must be positive, got " << tolerance_m);
   const int n = static_cast<int>(points.size());
   std::vector<std::vector<int>> out;
   if (n == 0) return out;
   const double edge = tolerance_m / std::sqrt(3.0);
   const double tol2 = tolerance_m * tolerance_m;
   auto key_of = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return static_cast<std::uint64_t>((x & 0x1fffff) | ((y & 0x1fffff) << 21) | ((z & 0x1fffff) << 42));
+    return static_cast<std::uint64_t>((x & 0x1fffff) | ((y & 0x1fffff) << 21) |
+                                      ((z & 0x1fffff) << 42));
   };
   std::vector<Eigen::Matrix<std::int64_t, 3, 1>> cell_of(static_cast<std::size_t>(n));
   std::vector<std::pair<std::uint64_t, int>> keyed(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d q = points[static_cast<std::size_t>(i)] / edge;
-    cell_of[static_cast<std::size_t>(i)] = {static_cast<std::int64_t>(std::floor(q.x())), static_cast<std::int64_t>(std::floor(q.y())),
+    cell_of[static_cast<std::size_t>(i)] = {static_cast<std::int64_t>(std::floor(q.x())),
+                                            static_cast<std::int64_t>(std::floor(q.y())),
                                             static_cast<std::int64_t>(std::floor(q.z()))};
     const auto& c = cell_of[static_cast<std::size_t>(i)];
     keyed[static_cast<std::size_t>(i)] = {key_of(c.x(), c.y(), c.z()), i};
@@ -140,8 +509,10 @@ std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector
   std::unordered_map<std::uint64_t, int> cell_index;
   cell_index.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
-    if (i == 0 || keyed[static_cast<std::size_t>(i)].first != keyed[static_cast<std::size_t>(i - 1)].first) {
-      cell_index.emplace(keyed[static_cast<std::size_t>(i)].first, static_cast<int>(cell_begin.size()));
+    if (i == 0 ||
+        keyed[static_cast<std::size_t>(i)].first != keyed[static_cast<std::size_t>(i - 1)].first) {
+      cell_index.emplace(keyed[static_cast<std::size_t>(i)].first,
+                         static_cast<int>(cell_begin.size()));
       cell_begin.push_back(i);
     }
   const int cells = static_cast<int>(cell_begin.size());
@@ -150,28 +521,34 @@ std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector
   for (int c = 0; c < cells; ++c) parent[static_cast<std::size_t>(c)] = c;
   auto find = [&](int a) {
     while (parent[static_cast<std::size_t>(a)] != a) {
-      parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      parent[static_cast<std::size_t>(a)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
       a = parent[static_cast<std::size_t>(a)];
     }
     return a;
   };
   for (int c = 0; c < cells; ++c) {
-    const auto& base = cell_of[static_cast<std::size_t>(keyed[static_cast<std::size_t>(cell_begin[static_cast<std::size_t>(c)])].second)];
+    const auto& base = cell_of[static_cast<std::size_t>(
+        keyed[static_cast<std::size_t>(cell_begin[static_cast<std::size_t>(c)])].second)];
     for (int dz = -2; dz <= 2; ++dz)
       for (int dy = -2; dy <= 2; ++dy)
         for (int dx = -2; dx <= 2; ++dx) {
           // Only cells whose boxes can hold points within the tolerance.
-          const int gx = std::max(0, std::abs(dx) - 1), gy = std::max(0, std::abs(dy) - 1), gz = std::max(0, std::abs(dz) - 1);
+          const int gx = std::max(0, std::abs(dx) - 1), gy = std::max(0, std::abs(dy) - 1),
+                    gz = std::max(0, std::abs(dz) - 1);
           if (gx * gx + gy * gy + gz * gz >= 3) continue;
           const auto it = cell_index.find(key_of(base.x() + dx, base.y() + dy, base.z() + dz));
           if (it == cell_index.end() || it->second <= c) continue;  // each pair once
           const int d = it->second;
           if (find(c) == find(d)) continue;
           bool linked = false;
-          for (int i = cell_begin[static_cast<std::size_t>(c)]; i < cell_begin[static_cast<std::size_t>(c) + 1] && !linked; ++i)
-            for (int j = cell_begin[static_cast<std::size_t>(d)]; j < cell_begin[static_cast<std::size_t>(d) + 1]; ++j)
+          for (int i = cell_begin[static_cast<std::size_t>(c)];
+               i < cell_begin[static_cast<std::size_t>(c) + 1] && !linked; ++i)
+            for (int j = cell_begin[static_cast<std::size_t>(d)];
+                 j < cell_begin[static_cast<std::size_t>(d) + 1]; ++j)
               if ((points[static_cast<std::size_t>(keyed[static_cast<std::size_t>(i)].second)] -
-                   points[static_cast<std::size_t>(keyed[static_cast<std::size_t>(j)].second)]).squaredNorm() <= tol2) {
+                   points[static_cast<std::size_t>(keyed[static_cast<std::size_t>(j)].second)])
+                      .squaredNorm() <= tol2) {
                 linked = true;
                 break;
               }
@@ -181,16 +558,20 @@ std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector
   std::unordered_map<int, std::vector<int>> groups;
   for (int c = 0; c < cells; ++c) {
     std::vector<int>& g = groups[find(c)];
-    for (int i = cell_begin[static_cast<std::size_t>(c)]; i < cell_begin[static_cast<std::size_t>(c) + 1]; ++i)
+    for (int i = cell_begin[static_cast<std::size_t>(c)];
+         i < cell_begin[static_cast<std::size_t>(c) + 1]; ++i)
       g.push_back(keyed[static_cast<std::size_t>(i)].second);
   }
   for (auto& [root, g] : groups) {
     (void)root;
-    if (static_cast<int>(g.size()) < min_points || static_cast<int>(g.size()) > max_points) continue;
+    if (static_cast<int>(g.size()) < min_points || static_cast<int>(g.size()) > max_points)
+      continue;
     std::sort(g.begin(), g.end());
     out.push_back(std::move(g));
   }
-  std::sort(out.begin(), out.end(), [](const std::vector<int>& a, const std::vector<int>& b) { return a.front() < b.front(); });
+  std::sort(out.begin(), out.end(), [](const std::vector<int>& a, const std::vector<int>& b) {
+    return a.front() < b.front();
+  });
   return out;
 }
 
@@ -230,8 +611,8 @@ double refine_circle(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d
       if (rho < 1e-9) continue;
       const Eigen::Vector3d qh = q / rho;
       Eigen::Matrix<double, 1, 6> Ja, Jr;
-      Ja << -normal.transpose(), d.transpose() * B, 0.0;        // ∂a/∂(c, δn, r)
-      Jr << -qh.transpose(), -a * qh.transpose() * B, -1.0;     // ∂(ρ − r)/∂(c, δn, r)
+      Ja << -normal.transpose(), d.transpose() * B, 0.0;     // ∂a/∂(c, δn, r)
+      Jr << -qh.transpose(), -a * qh.transpose() * B, -1.0;  // ∂(ρ − r)/∂(c, δn, r)
       H += Ja.transpose() * Ja + Jr.transpose() * Jr;
       g += Ja.transpose() * a + Jr.transpose() * (rho - radius);
     }
@@ -268,7 +649,126 @@ double refine_circle(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d
   return std::sqrt(current / static_cast<double>(points.size()));
 }
 
-RingDetector::RingDetector(const RingDetectorConfig& config) : config_(config) { config_.validate(); }
+namespace {
+
+/// Steps 5–7 on one candidate cluster: the ring, or the reason it is not one.
+std::optional<RingDetection> fit_ring(const Points& pts, const Eigen::Vector3d& sensor_origin_world,
+                                      const RingDetectorConfig& c, std::mt19937& rng, int& reason) {
+  const Points sub = voxel_downsample(pts, c.ransac_voxel_m);
+  const CircleModel model = ransac_circle(sub, thin_points(sub, pts, 0.15, 0.035), c, rng);
+  reason = kTooFewInliers;
+  if (model.inliers < 3) return std::nullopt;
+  Eigen::Vector3d center = model.center, normal = model.normal;
+  double radius = c.ring_radius_m;
+  auto select = [&](Points& out) {
+    out.clear();
+    for (const Eigen::Vector3d& p : pts)
+      if (point_to_circle_distance(p, center, normal, radius) <= c.ransac_threshold_m)
+        out.push_back(p);
+  };
+  // The ring's radius is known: refine centre and normal with it fixed (robust with the few
+  // returns of a far ring); re-select the inliers and refine once more.
+  Points inliers;
+  for (int round = 0; round < 2; ++round) {
+    select(inliers);
+    if (static_cast<int>(inliers.size()) < c.min_inliers) return std::nullopt;
+    refine_circle(inliers, center, normal, radius, 10, true);
+  }
+  select(inliers);
+  if (static_cast<int>(inliers.size()) < c.min_inliers) return std::nullopt;
+  reason = kTilt;
+  if (std::abs(normal.z()) > std::sin(c.max_normal_tilt_deg * M_PI / 180.0) + 1e-9)
+    return std::nullopt;
+  const double n_in = static_cast<double>(inliers.size());
+  reason = kLowRatio;
+  if (n_in / static_cast<double>(pts.size()) < c.min_inlier_ratio) return std::nullopt;
+
+  // Measured radius: mean in-plane distance of the inliers.
+  double rho_sum = 0.0, ss = 0.0;
+  for (const Eigen::Vector3d& p : inliers) {
+    const Eigen::Vector3d d = p - center;
+    rho_sum += (d - d.dot(normal) * normal).norm();
+    ss += std::pow(point_to_circle_distance(p, center, normal, radius), 2);
+  }
+  const double measured_radius = rho_sum / n_in;
+  reason = kRadius;
+  if (std::abs(measured_radius - c.ring_radius_m) > c.radius_tolerance_m) return std::nullopt;
+  const double rms = std::sqrt(ss / n_in);
+  reason = kRms;
+  if (rms > c.max_rms_m) return std::nullopt;
+
+  // Angular coverage of the inliers around the circle (36 bins of 10°) and the smaller
+  // standard deviation of their in-plane coordinates (a full circle: r/√2): the inliers must
+  // span the circle, not one short arc (which any curved or straight edge matches).
+  Eigen::Vector3d u, v;
+  tangent_basis(normal, u, v);
+  std::array<bool, 36> bins{};
+  Eigen::Vector2d mean2 = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector3d& p : inliers) {
+    const Eigen::Vector2d q((p - center).dot(u), (p - center).dot(v));
+    const int b = std::clamp(
+        static_cast<int>((std::atan2(q.y(), q.x()) + M_PI) / (2.0 * M_PI) * 36.0), 0, 35);
+    bins[static_cast<std::size_t>(b)] = true;
+    mean2 += q;
+  }
+  mean2 /= n_in;
+  const double coverage = static_cast<double>(std::count(bins.begin(), bins.end(), true)) / 36.0;
+  reason = kCoverage;
+  if (coverage < c.min_arc_coverage) return std::nullopt;
+  Eigen::Matrix2d cov2 = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector3d& p : inliers) {
+    const Eigen::Vector2d q = Eigen::Vector2d((p - center).dot(u), (p - center).dot(v)) - mean2;
+    cov2 += q * q.transpose();
+  }
+  cov2 /= n_in;
+  const double spread = std::sqrt(
+      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov2).eigenvalues()(0)));
+  reason = kSpread;
+  if (spread < c.min_inplane_spread_m) return std::nullopt;
+  // A ring is a thin band in free space: a planar patch (wall, container side, chassis face)
+  // holds a circle of inliers too, but also returns inside it and around the band.
+  CircleModel fit;
+  fit.center = center;
+  fit.normal = normal;
+  fit.radius = radius;
+  count_support(pts, fit, c);
+  reason = kHole;
+  if (fit.in_hole > c.max_hole_fraction * n_in) return std::nullopt;
+  reason = kShell;
+  if (fit.in_shell > c.max_shell_fraction * n_in) return std::nullopt;
+
+  // Orient the normal towards the sensor, then correct the axial position: the surface seen
+  // first lies ring_band_m/2 in front of the ring's mid-plane (face-on, only the front face
+  // returns), so place the centre half a band behind the nearest inliers.
+  if (normal.dot(sensor_origin_world - center) < 0.0) normal = -normal;
+  if (c.ring_band_m > 0.0) {
+    std::vector<double> axial;
+    axial.reserve(inliers.size());
+    for (const Eigen::Vector3d& p : inliers) axial.push_back((p - center).dot(normal));
+    const std::size_t k = static_cast<std::size_t>(0.9 * static_cast<double>(axial.size() - 1));
+    std::nth_element(axial.begin(), axial.begin() + static_cast<std::ptrdiff_t>(k), axial.end());
+    center += normal * (axial[k] - 0.5 * c.ring_band_m);
+  }
+
+  RingDetection det;
+  det.center_world = center;
+  det.normal_world = normal;
+  det.radius_m = measured_radius;
+  det.inliers = static_cast<int>(inliers.size());
+  det.cluster_points = static_cast<int>(pts.size());
+  det.rms_m = rms;
+  det.arc_coverage = coverage;
+  det.score = n_in * coverage;
+  det.hole_points = fit.in_hole;
+  det.shell_points = fit.in_shell;
+  return det;
+}
+
+}  // namespace
+
+RingDetector::RingDetector(const RingDetectorConfig& config) : config_(config) {
+  config_.validate();
+}
 
 RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& points_world,
                                          const Eigen::Vector3d& sensor_origin_world,
@@ -284,10 +784,15 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     result.message = "scan has no points";
     return result;
   }
+  if (roi && (!roi->center_world.allFinite() || !(roi->radius_m > 0.0))) {
+    result.status = RingDetectionResult::Status::kNoRing;
+    result.message = "region of interest is not finite or has no positive radius";
+    return result;
+  }
   const RingDetectorConfig& c = config_;
 
   // 1. Crop by range (and the tracker's region of interest).
-  std::vector<Eigen::Vector3d> kept;
+  Points kept;
   kept.reserve(points_world.size());
   const double min_r2 = c.min_range_m * c.min_range_m, max_r2 = c.max_range_m * c.max_range_m;
   for (const Eigen::Vector3d& p : points_world) {
@@ -301,12 +806,11 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     kept.push_back(p);
   }
   if (kept.empty()) {
-    result.status = result.points_non_finite == static_cast<int>(points_world.size())
-                        ? RingDetectionResult::Status::kNoValidPoints
-                        : RingDetectionResult::Status::kNoRing;
-    result.message = result.status == RingDetectionResult::Status::kNoValidPoints
-                         ? "every point is NaN or infinite"
-                         : "no point within the detection range / region of interest";
+    const bool none_valid = result.points_non_finite == static_cast<int>(points_world.size());
+    result.status = none_valid ? RingDetectionResult::Status::kNoValidPoints
+                               : RingDetectionResult::Status::kNoRing;
+    result.message = none_valid ? "every point is NaN or infinite"
+                                : "no point within the detection range / region of interest";
     return result;
   }
 
@@ -322,7 +826,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     auto [it, inserted] = lowest.emplace(cell_key(p), p.z());
     if (!inserted) it->second = std::min(it->second, p.z());
   }
-  std::vector<Eigen::Vector3d> cloud;
+  Points cloud;
   cloud.reserve(kept.size());
   for (const Eigen::Vector3d& p : kept)
     if (p.z() > lowest[cell_key(p)] + c.ground_height_m) cloud.push_back(p);
@@ -333,124 +837,88 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     return result;
   }
 
-  // 3. Euclidean clustering.
-  const std::vector<std::vector<int>> clusters =
-      euclidean_clusters(cloud, c.cluster_tolerance_m, c.min_cluster_points, c.max_cluster_points);
-
-  // 4. Per plausible cluster: RANSAC circle, refinement, checks.
+  // 3–4. Coarse Euclidean clustering; oversized clusters lose their wall patches and are
+  // re-clustered (coarse, then fine); what still exceeds a ring is dropped.
   std::mt19937 rng(c.seed);
-  for (const std::vector<int>& cluster : clusters) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = Eigen::Vector3d::Constant(-1e30);
-    for (int i : cluster) {
-      lo = lo.cwiseMin(cloud[static_cast<std::size_t>(i)]);
-      hi = hi.cwiseMax(cloud[static_cast<std::size_t>(i)]);
+  std::vector<std::vector<int>> candidates;
+  int too_small = 0, too_large = 0;
+  struct Pending {
+    std::vector<int> idx;
+    int stage;  ///< 0: coarse cluster, 1: walls removed (coarse), 2: walls removed (fine)
+  };
+  std::vector<Pending> pending;
+  for (std::vector<int>& cl :
+       euclidean_clusters(cloud, c.cluster_tolerance_m, c.min_cluster_points, c.max_cluster_points))
+    pending.push_back({std::move(cl), 0});
+  while (!pending.empty()) {
+    Pending job = std::move(pending.back());
+    pending.pop_back();
+    const double extent = extent_of(cloud, job.idx);
+    if (extent < c.min_cluster_extent_m) {
+      ++too_small;
+      continue;
     }
-    const double extent = (hi - lo).maxCoeff();
-    // Walls and trees are larger; the visible part of a ring (even cropped at 1.5 m in the maze)
-    // spans at least ~1.4 radii, a chassis or a bush less.
-    if (extent > c.max_cluster_extent_m || extent < 1.4 * c.ring_radius_m) continue;
+    if (extent <= c.max_cluster_extent_m) {
+      candidates.push_back(std::move(job.idx));
+      continue;
+    }
+    if (job.stage == 2) {
+      ++too_large;
+      continue;
+    }
+    if (job.stage == 0) result.planes_removed += remove_large_planes(cloud, job.idx, c, rng);
+    const double tolerance = job.stage == 0 ? c.cluster_tolerance_m : c.fine_cluster_tolerance_m;
+    Points rest;
+    rest.reserve(job.idx.size());
+    for (int i : job.idx) rest.push_back(cloud[static_cast<std::size_t>(i)]);
+    for (const std::vector<int>& sub :
+         euclidean_clusters(rest, tolerance, c.min_cluster_points, c.max_cluster_points)) {
+      Pending next{{}, job.stage + 1};
+      next.idx.reserve(sub.size());
+      for (int q : sub) next.idx.push_back(job.idx[static_cast<std::size_t>(q)]);
+      pending.push_back(std::move(next));
+    }
+  }
+
+  // 5–7. Per candidate: circle RANSAC, refinement, band correction, checks.
+  std::array<int, kRejectCount> rejected{};
+  for (const std::vector<int>& cand : candidates) {
     ++result.clusters;
-
-    std::vector<Eigen::Vector3d> pts;
-    pts.reserve(cluster.size());
-    for (int i : cluster) pts.push_back(cloud[static_cast<std::size_t>(i)]);
-    const CircleModel model = ransac_circle(pts, c.ring_radius_m - c.radius_tolerance_m, c.ring_radius_m + c.radius_tolerance_m,
-                                            c.ransac_threshold_m, c.ransac_iterations, rng);
-    if (model.inliers < c.min_inliers) continue;
-    Eigen::Vector3d center = model.center, normal = model.normal;
-    double radius = model.radius;
-    std::vector<Eigen::Vector3d> inlier_pts;
-    for (const Eigen::Vector3d& p : pts)
-      if (point_to_circle_distance(p, center, normal, radius) <= c.ransac_threshold_m) inlier_pts.push_back(p);
-    // The ring's radius is known: refine centre and normal with it fixed (robust with the few
-    // returns of a far ring), then measure the radius as the mean in-plane distance.
-    radius = c.ring_radius_m;
-    refine_circle(inlier_pts, center, normal, radius, 10, true);
-    // Re-select inliers with the refined circle.
-    std::vector<Eigen::Vector3d> refined;
-    for (const Eigen::Vector3d& p : pts)
-      if (point_to_circle_distance(p, center, normal, radius) <= c.ransac_threshold_m) refined.push_back(p);
-    if (static_cast<int>(refined.size()) < c.min_inliers) continue;
-    double rho_sum = 0.0;
-    for (const Eigen::Vector3d& p : refined) {
-      const Eigen::Vector3d d = p - center;
-      rho_sum += (d - d.dot(normal) * normal).norm();
-    }
-    const double measured_radius = rho_sum / static_cast<double>(refined.size());
-    const double ratio = static_cast<double>(refined.size()) / static_cast<double>(pts.size());
-    if (ratio < c.min_inlier_ratio) continue;
-    if (std::abs(measured_radius - c.ring_radius_m) > c.radius_tolerance_m) continue;
-    double ss = 0.0;
-    for (const Eigen::Vector3d& p : refined) ss += std::pow(point_to_circle_distance(p, center, normal, radius), 2);
-    const double rms = std::sqrt(ss / static_cast<double>(refined.size()));
-    if (rms > c.max_rms_m) continue;
-    // Angular coverage of the inliers around the circle (36 bins of 10°).
-    Eigen::Vector3d u, v;
-    tangent_basis(normal, u, v);
-    std::array<bool, 36> bins{};
-    for (const Eigen::Vector3d& p : refined) {
-      const Eigen::Vector3d d = p - center;
-      const double ang = std::atan2(d.dot(v), d.dot(u));
-      const int b = std::clamp(static_cast<int>((ang + M_PI) / (2.0 * M_PI) * 36.0), 0, 35);
-      bins[static_cast<std::size_t>(b)] = true;
-    }
-    const double coverage = std::count(bins.begin(), bins.end(), true) / 36.0;
-    if (coverage < c.min_arc_coverage) continue;
-    // The inliers must span the circle in both in-plane directions (not one short arc): the
-    // smaller standard deviation of their in-plane coordinates (a full circle: r/√2).
-    Eigen::Vector2d mean2 = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d cov2 = Eigen::Matrix2d::Zero();
-    for (const Eigen::Vector3d& p : refined) mean2 += Eigen::Vector2d((p - center).dot(u), (p - center).dot(v));
-    mean2 /= static_cast<double>(refined.size());
-    for (const Eigen::Vector3d& p : refined) {
-      const Eigen::Vector2d q = Eigen::Vector2d((p - center).dot(u), (p - center).dot(v)) - mean2;
-      cov2 += q * q.transpose();
-    }
-    cov2 /= static_cast<double>(refined.size());
-    const double spread = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov2).eigenvalues()(0)));
-    if (spread < c.min_inplane_spread_m) continue;
-    // A ring has a hole: a planar patch (wall, container side) holds a circle of inliers too,
-    // but also returns inside it. Reject when the disk inside 0.6 r holds many in-plane points.
-    int in_hole = 0;
-    for (const Eigen::Vector3d& p : pts) {
-      const Eigen::Vector3d d = p - center;
-      const double a = d.dot(normal);
-      if (std::abs(a) < 0.1 && (d - a * normal).norm() < 0.6 * radius) ++in_hole;
-    }
-    if (in_hole > c.max_hole_fraction * static_cast<double>(refined.size())) continue;
-
-    // Orient the normal towards the sensor, then correct the axial position: the surface seen
-    // first lies ring_band_m/2 in front of the ring's mid-plane (face-on, only the front face
-    // returns), so place the centre half a band behind the nearest inliers.
-    if (normal.dot(sensor_origin_world - center) < 0.0) normal = -normal;
-    if (c.ring_band_m > 0.0) {
-      std::vector<double> axial;
-      axial.reserve(refined.size());
-      for (const Eigen::Vector3d& p : refined) axial.push_back((p - center).dot(normal));
-      const std::size_t k = static_cast<std::size_t>(0.9 * static_cast<double>(axial.size() - 1));
-      std::nth_element(axial.begin(), axial.begin() + static_cast<std::ptrdiff_t>(k), axial.end());
-      const double near = axial[k];
-      center += normal * (near - 0.5 * c.ring_band_m);
-    }
-
-    RingDetection det;
-    det.center_world = center;
-    det.normal_world = normal;
-    det.radius_m = measured_radius;
-    det.inliers = static_cast<int>(refined.size());
-    det.cluster_points = static_cast<int>(pts.size());
-    det.rms_m = rms;
-    det.arc_coverage = coverage;
-    result.rings.push_back(det);
+    Points pts;
+    pts.reserve(cand.size());
+    for (int i : cand) pts.push_back(cloud[static_cast<std::size_t>(i)]);
+    int reason = 0;
+    const std::optional<RingDetection> det = fit_ring(pts, sensor_origin_world, c, rng, reason);
+    if (det)
+      result.rings.push_back(*det);
+    else
+      ++rejected[static_cast<std::size_t>(reason)];
   }
   std::sort(result.rings.begin(), result.rings.end(),
-            [](const RingDetection& a, const RingDetection& b) { return a.inliers > b.inliers; });
-  if (result.rings.empty()) {
-    result.status = RingDetectionResult::Status::kNoRing;
-    result.message = "no cluster fits a ring of radius " + std::to_string(c.ring_radius_m) + " m";
-  } else {
-    result.status = RingDetectionResult::Status::kDetected;
+            [](const RingDetection& a, const RingDetection& b) { return a.score > b.score; });
+  // One ring found in two overlapping candidates: keep the better-scored detection.
+  std::vector<RingDetection> unique;
+  for (const RingDetection& d : result.rings) {
+    bool duplicate = false;
+    for (const RingDetection& u : unique)
+      duplicate = duplicate || (u.center_world - d.center_world).norm() < c.ring_radius_m;
+    if (!duplicate) unique.push_back(d);
   }
+  result.rings.swap(unique);
+  if (!result.rings.empty()) {
+    result.status = RingDetectionResult::Status::kDetected;
+    return result;
+  }
+  result.status = RingDetectionResult::Status::kNoRing;
+  std::ostringstream msg;
+  msg << "no cluster fits a ring of radius " << c.ring_radius_m << " m (" << result.clusters
+      << " candidates";
+  for (int r = 0; r < kRejectCount; ++r)
+    if (rejected[static_cast<std::size_t>(r)] > 0)
+      msg << ", " << rejected[static_cast<std::size_t>(r)] << " " << reject_name(r);
+  msg << "; " << too_small << " clusters too small, " << too_large
+      << " too large after wall removal)";
+  result.message = msg.str();
   return result;
 }
 

@@ -20,6 +20,49 @@ void check_graph(const LayeredYawGraph& g) {
               "LayeredYawGraph cost arrays do not match " << g.layers << " x " << g.yaws);
 }
 
+/// The ring of one layer as a search sees it: N yaws, pruning radius s (cells), and whether
+/// s covers the whole ring (then no edge is pruned).
+struct Ring {
+  int n = 0;
+  int s = 0;
+  bool full = false;
+};
+
+/// What both searches start with: a checked graph, dist = +∞ and no parents for every node,
+/// an empty result.
+Ring start_search(const LayeredYawGraph& g, SearchWorkspace& ws, SearchResult& result) {
+  check_graph(g);
+  const int s = g.effective_max_step();
+  const std::size_t total = static_cast<std::size_t>(g.layers) * g.yaws;
+  ws.dist.assign(total, kInf);
+  ws.parent.assign(total, -1);
+  result.found = false;
+  result.cost = kInf;
+  result.nodes_expanded = 0;
+  result.edges_relaxed = 0;
+  return {g.yaws, s, 2 * s + 1 >= g.yaws};
+}
+
+/// Calls visit(j, d) for every node j of the ring whose circular distance d to `center` is
+/// within the pruning radius: the edges into (Dijkstra's push) or out of (the DP's pull) one
+/// node, since d(i, j) is symmetric. The whole ring goes in index order when it is all
+/// reachable, else j = center − s … center + s wrapped; the order fixes which of equal-cost
+/// paths a search keeps, so both searches share it.
+template <typename Visit>
+inline void for_each_in_reach(int center, const Ring& ring, Visit&& visit) {
+  const int n = ring.n, s = ring.s;
+  if (ring.full) {
+    for (int j = 0; j < n; ++j) visit(j, LayeredYawGraph::circular_distance(center, j, n));
+  } else {
+    for (int d = -s; d <= s; ++d) {
+      int j = center + d;
+      if (j < 0) j += n;
+      if (j >= n) j -= n;
+      visit(j, d < 0 ? -d : d);
+    }
+  }
+}
+
 // Indexed binary min-heap of node ids keyed by dist[], with decrease-key: each node is in the
 // heap at most once, so the heap never holds more than L·N entries (a lazy-deletion heap grows
 // with the number of relaxations, ~N times more on the unpruned ring).
@@ -189,21 +232,12 @@ double LayeredYawGraph::path_cost(const std::vector<int>& path) const {
 }
 
 void dijkstra(const LayeredYawGraph& g, SearchWorkspace& ws, SearchResult& result) {
-  check_graph(g);
-  const int n = g.yaws;
-  const int s = g.effective_max_step();
-  const bool full_ring = 2 * s + 1 >= n;
-  const std::size_t total = static_cast<std::size_t>(g.layers) * n;
-  ws.dist.assign(total, kInf);
-  ws.parent.assign(total, -1);
-  ws.settled.assign(total, 0);
+  const Ring ring = start_search(g, ws, result);
+  const int n = ring.n;
+  ws.settled.assign(ws.dist.size(), 0);
   ws.heap_node.clear();
-  ws.heap_pos.assign(total, -1);
+  ws.heap_pos.assign(ws.dist.size(), -1);
   IndexedHeap heap{ws.dist, ws.heap_node, ws.heap_pos};
-  result.found = false;
-  result.cost = kInf;
-  result.nodes_expanded = 0;
-  result.edges_relaxed = 0;
 
   // Relax every edge out of `from_index` (grid index in layer k−1, distance base) into layer k.
   auto relax_into = [&](int k, int from_index, int from_node, double base) {
@@ -220,16 +254,7 @@ void dijkstra(const LayeredYawGraph& g, SearchWorkspace& ws, SearchResult& resul
         heap.push_or_decrease(static_cast<int>(id));
       }
     };
-    if (full_ring) {
-      for (int j = 0; j < n; ++j) relax(j, LayeredYawGraph::circular_distance(from_index, j, n));
-    } else {
-      for (int d = -s; d <= s; ++d) {
-        int j = from_index + d;
-        if (j < 0) j += n;
-        if (j >= n) j -= n;
-        relax(j, d < 0 ? -d : d);
-      }
-    }
+    for_each_in_reach(from_index, ring, relax);
   };
 
   relax_into(0, g.anchor, -1, 0.0);
@@ -252,36 +277,25 @@ void dijkstra(const LayeredYawGraph& g, SearchWorkspace& ws, SearchResult& resul
 }
 
 void layered_dp(const LayeredYawGraph& g, SearchWorkspace& ws, SearchResult& result) {
-  check_graph(g);
-  const int n = g.yaws;
-  const int s = g.effective_max_step();
-  const bool full_ring = 2 * s + 1 >= n;
-  const std::size_t total = static_cast<std::size_t>(g.layers) * n;
-  ws.dist.assign(total, kInf);
-  ws.parent.assign(total, -1);
-  result.found = false;
-  result.cost = kInf;
-  result.nodes_expanded = 0;
-  result.edges_relaxed = 0;
+  const Ring ring = start_search(g, ws, result);
+  const int n = ring.n;
   const double* e = g.step_cost.data();
   double quad_c = 0.0;
-  const bool use_envelope = full_ring && quadratic_step_cost(g, quad_c);
+  const bool use_envelope = ring.full && quadratic_step_cost(g, quad_c);
   if (use_envelope) {
     ws.envelope_value.resize(static_cast<std::size_t>(n));
     ws.envelope_arg.resize(static_cast<std::size_t>(n));
   }
 
   // Layer 0 from the anchor.
-  for (int j = 0; j < n; ++j) {
-    const int d = LayeredYawGraph::circular_distance(g.anchor, j, n);
-    if (d > s) continue;
+  for_each_in_reach(g.anchor, ring, [&](int j, int d) {
     const double c = g.node_cost[static_cast<std::size_t>(j)];
     ++result.edges_relaxed;
-    if (!(c < kInf)) continue;
+    if (!(c < kInf)) return;
     ws.dist[static_cast<std::size_t>(j)] = c + e[d];
     ws.parent[static_cast<std::size_t>(j)] = -1;
     ++result.nodes_expanded;
-  }
+  });
   for (int k = 1; k < g.layers; ++k) {
     const double* prev = ws.dist.data() + static_cast<std::size_t>(k - 1) * n;
     double* cur = ws.dist.data() + static_cast<std::size_t>(k) * n;
@@ -308,28 +322,14 @@ void layered_dp(const LayeredYawGraph& g, SearchWorkspace& ws, SearchResult& res
       if (!(c < kInf)) continue;
       double best = kInf;
       int best_i = -1;
-      if (full_ring) {
-        for (int i = 0; i < n; ++i) {
-          const double v = prev[i] + e[LayeredYawGraph::circular_distance(i, j, n)];
-          if (v < best) {
-            best = v;
-            best_i = i;
-          }
+      for_each_in_reach(j, ring, [&](int i, int d) {
+        const double v = prev[i] + e[d];
+        if (v < best) {
+          best = v;
+          best_i = i;
         }
-        result.edges_relaxed += n;
-      } else {
-        for (int d = -s; d <= s; ++d) {
-          int i = j + d;
-          if (i < 0) i += n;
-          if (i >= n) i -= n;
-          const double v = prev[i] + e[d < 0 ? -d : d];
-          if (v < best) {
-            best = v;
-            best_i = i;
-          }
-        }
-        result.edges_relaxed += 2 * s + 1;
-      }
+      });
+      result.edges_relaxed += ring.full ? n : 2 * ring.s + 1;
       if (best_i < 0 || !(best < kInf)) continue;
       cur[j] = best + c;
       par[j] = prev_base + best_i;

@@ -47,7 +47,11 @@ struct Config {
   double init_vel_std_mps = 1e-2;       ///< initial σ of velocity [m/s]
   double init_bias_acc_std = 0.05;      ///< initial σ of b_a [m/s²]
   double init_bias_gyro_std = 1e-3;     ///< initial σ of b_g [rad/s]
-  double init_gravity_std = 1e-4;       ///< initial σ of gravity [m/s²]
+  /// Initial σ of gravity in the map frame [m/s²]. Not pinned: the resting start cannot
+  /// tell accelerometer bias from tilt (5 mg ≈ 0.3° ≈ 0.05 m/s² across gravity), and the
+  /// map frame inherits that tilt; gravity free to move by about as much lets the filter
+  /// find the map frame's vertical once it flies (FAST-LIO2 estimates gravity as well).
+  double init_gravity_std = 0.05;
 
   // --- Map and downsampling ---------------------------------------------------------------
   double filter_size_surf = 0.3;   ///< voxel edge of the scan downsampling [m] (FAST-LIO key)
@@ -68,6 +72,13 @@ struct Config {
   double max_residual_m = 0.5;        ///< matches with larger |r| are outliers [m]
   double convergence_eps = 1e-3;      ///< |δx| (rad or m) below which the iteration stops
   int min_matches = 20;               ///< fewer matched points: the scan only propagates
+  /// Cauchy M-estimator on the point-to-plane residuals (IRLS over the iterations). A point
+  /// whose nearest map points lie on another surface (a floor point next to a wall, an edge
+  /// in a sparse map) otherwise pulls the pose with full weight: on the cropped maze this
+  /// biased the attitude by 0.3–1.7° at the true pose (measured, RESULTS.md). Not part of
+  /// FAST-LIO2, so off in baseline().
+  bool robust_kernel = true;
+  double robust_scale_m = 0.02;       ///< Cauchy scale c [m]
 
   // --- The paper's additions (switchable) ------------------------------------------------
   bool tilt_calibration = true;        ///< EAROL Eq. (1)–(2): mount roll/pitch from rest
@@ -99,6 +110,7 @@ struct Config {
     c.degeneracy_damping = false;
     c.adaptive_voxel = false;
     c.dual_layer_map = false;
+    c.robust_kernel = false;
     return c;
   }
   /// Everything on: EAROL.
@@ -152,6 +164,7 @@ struct Config {
     EAROL_CHECK(max_neighbor_dist_m > 0.0 && plane_thickness_m > 0.0 && laser_point_cov > 0.0 &&
                     max_residual_m > 0.0 && convergence_eps > 0.0 && min_matches >= 6,
                 "lio registration thresholds must be positive (min_matches >= 6)");
+    EAROL_CHECK(robust_scale_m > 0.0, "lio.robust_scale_m must be positive, got " << robust_scale_m);
     EAROL_CHECK(tilt_lowpass_alpha > 0.0 && tilt_lowpass_alpha <= 1.0,
                 "lio.tilt_lowpass_alpha must be in (0, 1]");
     EAROL_CHECK(bezier_substeps >= 1 && bezier_substeps <= 64, "lio.bezier_substeps in [1, 64]");

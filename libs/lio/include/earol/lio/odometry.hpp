@@ -95,11 +95,21 @@ class Odometry {
     scan_callback_ = std::move(cb);
   }
   /// The last scan's downsampled, deskewed points in the world frame (what entered the map).
-  const std::vector<Vec3>& last_scan_world() const { return scan_world_; }
+  const std::vector<Vec3>& last_scan_world() const { return scan_world_out_; }
   /// The separate downsampled global map (for map.pcd), world frame.
-  std::vector<Vec3> global_map_points() const { return global_map_.points(); }
+  std::vector<Vec3> global_map_points() const;
+  /// The matching layers live in the filter's map frame (see `T_world_map()`).
   const mapping::VoxelHashMap& matching_map() const { return map_; }
   const CoarseLayer& coarse_layer() const { return coarse_; }
+  /// Levelling of the filter's map frame: the world frame of every output is the map frame
+  /// rotated (about the start position) so that the estimated gravity points along −z.
+  ///
+  /// The map frame is fixed by the attitude at the resting start, which carries the
+  /// accelerometer bias as tilt (5 mg ≈ 0.3°); the scans registered against the map keep
+  /// that tilt. The filter estimates gravity in the map frame (FAST-LIO2 does too), and once
+  /// motion separates bias from tilt the estimate points along the map frame's true
+  /// vertical. Outputs are expressed in the levelled frame, so that "z" is height.
+  Eigen::Isometry3d T_world_map() const;
 
   /// The paper's pipeline for one scan whose IMU samples up to (and past) its end are
   /// buffered: propagate → deskew → downsample → iterated update → map update.
@@ -159,7 +169,8 @@ class Odometry {
   std::vector<double> raw_t_;
   std::vector<Vec3> pts_imu_;
   std::vector<double> pts_t_;
-  std::vector<Vec3> scan_world_;
+  std::vector<Vec3> scan_world_;      ///< map frame, what entered the map
+  std::vector<Vec3> scan_world_out_;  ///< the same in the levelled world frame
   VoxelFilter voxel_filter_;
   double voxel_size_m_ = 0.3;
   MatchOptions match_options_;

@@ -25,6 +25,7 @@ struct MatchOptions {
   double laser_point_cov = 0.001;  ///< [m²]
   double range_var_m2 = 4e-4;      ///< σ_r² of the LiDAR range [m²]
   Vec3 lidar_origin_imu = Vec3::Zero();  ///< beam origin, for the range-noise direction
+  double robust_scale_m = 0.0;     ///< Cauchy kernel scale c (0: plain least squares) [m]
 
   static MatchOptions from(const Config& c) {
     MatchOptions o;
@@ -36,6 +37,7 @@ struct MatchOptions {
     o.laser_point_cov = c.laser_point_cov;
     o.range_var_m2 = c.range_noise_std_m * c.range_noise_std_m;
     o.lidar_origin_imu = c.T_imu_lidar.translation();
+    o.robust_scale_m = c.robust_kernel ? c.robust_scale_m : 0.0;
     return o;
   }
 };

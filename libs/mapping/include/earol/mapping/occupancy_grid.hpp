@@ -2,9 +2,15 @@
 /// \file
 /// `OccupancyGrid`: the planner's 3-D log-odds occupancy grid (EAROL Fig. 1 (B), section V).
 ///
-/// Each LiDAR return updates the cells its ray crosses (miss) and the cell it ends in (hit),
-/// traversed with the exact 3-D DDA of Amanatides and Woo (1987). Log-odds are clamped so a
+/// Each LiDAR return updates the cells its ray crosses (miss) and the cell it ends in (hit):
+/// exactly the cells the 3-D DDA of Amanatides and Woo (1987) visits. Log-odds are clamped so a
 /// cell left behind by a moving object is cleared by later rays within a few scans.
+///
+/// Speed (insert_scan): a ray's cells are found per axis, one per cell-boundary plane it
+/// crosses (no serial "which boundary is next" chain as in the DDA walk), and only marked in
+/// per-scan bit sets that stay in cache; the log-odds updates are then applied in one sweep in
+/// storage order. Same cells, same updates, ≈ 2–3× faster than the DDA walk with a per-cell
+/// update (benchmarks/RESULTS.md).
 ///
 /// The grid is a rolling window of `size_cells` cells stored in a ring buffer: `recenter()`
 /// moves the window with the vehicle and resets only the cells that leave it, so nothing is
@@ -81,6 +87,11 @@ class OccupancyGrid {
   /// Move the window so that p_world is (as close as possible to) its centre. Cells that
   /// leave the window are forgotten (unknown). Returns true when the window moved.
   bool recenter(const Eigen::Vector3d& p_world);
+  /// Same, but only once p_world's cell is more than `tolerance_cells` (per axis) from the
+  /// window's centre cell; the window then moves so that p_world is at the centre again.
+  /// Fewer, larger moves: every move costs an incremental Esdf the lines along the moved axis,
+  /// whatever its size, so a tolerance of a few cells divides that cost by about as much.
+  bool recenter(const Eigen::Vector3d& p_world, const Eigen::Vector3i& tolerance_cells);
   /// Place the window's minimum corner at the cell containing min_corner_world, forgetting
   /// everything (use once for a fixed global grid).
   void place_window(const Eigen::Vector3d& min_corner_world);
@@ -158,6 +169,30 @@ class OccupancyGrid {
                                                    static_cast<std::size_t>(sk));
   }
 
+  /// Local index of a storage slot (inverse of `storage_index`).
+  Eigen::Vector3i local_of_storage(std::size_t slot) const {
+    const std::size_t nx = static_cast<std::size_t>(config_.size_cells.x());
+    const std::size_t ny = static_cast<std::size_t>(config_.size_cells.y());
+    Eigen::Vector3i l(static_cast<int>(slot % nx), static_cast<int>((slot / nx) % ny),
+                      static_cast<int>(slot / (nx * ny)));
+    for (int a = 0; a < 3; ++a) {
+      l[a] -= offset_[a];
+      if (l[a] < 0) l[a] += config_.size_cells[a];
+    }
+    return l;
+  }
+  /// Per-axis ring-buffer offset: local index l is stored at slot (l + offset) mod size.
+  /// recenter() advances it by the window shift (mod size); place_window() resets it.
+  const Eigen::Vector3i& ring_offset() const { return offset_; }
+  /// Fills `mask` (resized to cell_count()) in storage order with 1 where the cell is
+  /// occupied, or unknown when unknown_is_occupied, else 0: for consumers that mirror the ring
+  /// buffer slot for slot (Esdf).
+  void occupancy_mask_storage(bool unknown_is_occupied, std::vector<std::uint8_t>& mask) const;
+  /// Brings a mask filled by occupancy_mask_storage() up to date in place and appends the
+  /// slots whose entry flipped to `changed_slots` (one pass; what incremental consumers use).
+  void refresh_occupancy_mask_storage(bool unknown_is_occupied, std::vector<std::uint8_t>& mask,
+                                      std::vector<std::uint32_t>& changed_slots) const;
+
  private:
   void reset_slab(int axis, int local_begin, int local_end);
 
@@ -167,9 +202,10 @@ class OccupancyGrid {
   Eigen::Vector3i offset_ = Eigen::Vector3i::Zero();      ///< ring-buffer offset per axis
   std::vector<float> log_odds_;
   std::vector<std::uint8_t> observed_;
-  std::vector<std::uint32_t> scan_mark_;  ///< last scan that touched a cell (per-scan dedup)
-  std::vector<std::uint32_t> hit_cells_;  ///< per-scan buffer of storage indices hit
-  std::uint32_t scan_counter_ = 0;
+  std::vector<std::uint64_t> hit_bits_;       ///< per-scan bit per slot: a return ended here
+  std::vector<std::uint64_t> ray_bits_;       ///< per-scan bit per slot: a ray crossed it
+  std::vector<std::uint32_t> changed_slots_;  ///< per-scan buffer: slots whose state flipped
+  std::vector<std::uint32_t> slot_of_local_[3];  ///< per axis: slot contribution of a local index
   std::uint64_t version_ = 0;
 };
 

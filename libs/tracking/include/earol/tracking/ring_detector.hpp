@@ -3,11 +3,34 @@
 /// `RingDetector`: finds the target ring (EAROL section VII: "the ring can be easily recognized
 /// using RANSAC") in a LiDAR scan given in world coordinates.
 ///
-/// Pipeline (`detect`): range/region crop → ground removal (lowest points of a 2-D grid) →
-/// Euclidean clustering → per plausible cluster, RANSAC of a 3-D circle through 3 points (the
-/// model of PCL's SACMODEL_CIRCLE3D: centre, normal, radius) with the radius constrained to the
-/// known ring → Gauss–Newton refinement with the known radius → checks of inlier share,
-/// angular coverage and in-plane spread of the inliers, fit residual and measured radius.
+/// Pipeline (`detect`):
+///  1. crop by range (and the tracker's region of interest), drop NaN/inf points;
+///  2. ground removal (points near the lowest point of their 2-D grid cell);
+///  3. Euclidean clustering with a tolerance wider than the gaps of the MID360's sparse
+///     zig-zag on the ring, so that one ring is one cluster;
+///  4. clusters larger than a ring (the ring merged with a wall it passes) lose their large
+///     planar structures: plane RANSAC, and the inliers' connected patches larger than the
+///     ring are removed; the rest is re-clustered, with the fine tolerance if still too large;
+///  5. per candidate cluster, on a voxel-downsampled copy, RANSAC of a 3-D circle (the model
+///     of PCL's SACMODEL_CIRCLE3D: centre, normal, radius) from minimal samples no farther
+///     apart than the ring's diameter: 3-point circles with the radius within a tolerance of
+///     the known ring, alternating with 2-point circles of the known radius with an upright
+///     axis (all-inlier with probability w² instead of w³); samples are drawn mostly from
+///     points off 2-D surfaces (guided sampling). The score counts inliers per angular bin
+///     (inlier count and arc coverage together) minus the points inside the hole and in the
+///     shell around the band: a ring is a thin hollow band in free space, a circle drawn
+///     across a wall, crate or chassis face is not;
+///  6. Levenberg–Marquardt refinement of centre and normal with the known radius on the
+///     inliers (twice, re-selecting inliers), then the ring's band: visible returns lie on
+///     the surfaces facing the sensor, so the centre is moved to half a band behind the
+///     front face along the normal;
+///  7. checks of axis tilt, inlier count, arc coverage, in-plane spread, RMS, measured radius,
+///     hole and shell; detections of one ring from two candidates are merged (best kept).
+///
+/// Why (per-frame diagnosis on the simulator's MID360 scans, benchmarks/RESULTS.md): a 0.1 s
+/// frame puts 12–40 returns on the ring at 4–5 m, in fragments up to a diameter apart; in the
+/// maze the ring's cluster merges with walls and crates, and everywhere with its own mast and
+/// chassis, whose dense faces near the sensor outnumber the thin band 30:1.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -17,29 +40,63 @@
 
 namespace earol::tracking {
 
-/// Parameters of `RingDetector`.
+/// Parameters of `RingDetector`. Defaults fit the paper's target: a 1 m ring with a 5–10 cm
+/// band seen by a MID360 (2 cm range noise) within about 10 m.
 struct RingDetectorConfig {
-  double ring_radius_m = 0.49;         ///< radius of the returns: 1 m outer diameter, 3 cm thick band [m]
-  double radius_tolerance_m = 0.08;    ///< accepted |r − ring_radius_m| [m]
-  double ring_band_m = 0.08;           ///< band width along the ring axis; the centre is placed
-                                       ///< half a band behind the visible face (0: no correction) [m]
-  double max_range_m = 12.0;           ///< ignore points farther from the sensor [m]
-  double min_range_m = 0.3;            ///< ignore points closer (airframe) [m]
-  double ground_cell_m = 1.0;          ///< ground-removal grid cell [m]
-  double ground_height_m = 0.15;       ///< points this close above the cell's lowest point are ground [m]
-  double cluster_tolerance_m = 0.35;   ///< Euclidean clustering distance (MID360 lines cross a ring sparsely) [m]
-  int min_cluster_points = 8;          ///< smaller clusters are ignored
-  int max_cluster_points = 20000;      ///< larger clusters are ignored
-  double max_cluster_extent_m = 2.5;   ///< larger bounding-box side: not a ring (nor ring + post + chassis) [m]
-  double ransac_threshold_m = 0.03;    ///< inlier distance to the circle [m]
-  int ransac_iterations = 300;         ///< RANSAC iterations per cluster
-  int min_inliers = 8;                 ///< fewer inliers: no ring
-  double min_inlier_ratio = 0.05;      ///< inliers / cluster points (the cluster may hold the vehicle too)
-  double min_arc_coverage = 0.10;      ///< share of 36 angular bins of the circle that hold inliers
-  double min_inplane_spread_m = 0.05;  ///< smaller in-plane std of the inliers (full circle: r/√2) [m]
-  double max_hole_fraction = 0.3;      ///< returns inside 0.6 r of the fit, per inlier: a ring is hollow
-  double max_rms_m = 0.03;             ///< RMS point-to-circle distance of the refined fit [m]
-  std::uint32_t seed = 1;              ///< RANSAC seed (deterministic runs)
+  double ring_radius_m =
+      0.485;  ///< radius of the band's mid-line: 1 m outer diameter, 3 cm radial thickness [m]
+  double radius_tolerance_m = 0.08;  ///< accepted |r − ring_radius_m| of samples and of the fit [m]
+  double ring_band_m = 0.08;         ///< band width along the ring axis; the centre is placed
+                                     ///< half a band behind the visible face (0: no correction) [m]
+  double max_range_m = 12.0;         ///< ignore points farther from the sensor [m]
+  double min_range_m = 0.3;          ///< ignore points closer (airframe) [m]
+  double ground_cell_m = 1.0;        ///< ground-removal grid cell [m]
+  double ground_height_m =
+      0.15;  ///< points this close above the cell's lowest point are ground [m]
+  double cluster_tolerance_m =
+      0.9;  ///< coarse Euclidean clustering distance: one 0.1 s MID360 frame may hit
+            ///< a ring at 4–5 m only in fragments up to a diameter apart [m]
+  double fine_cluster_tolerance_m =
+      0.4;  ///< oversized clusters (after wall removal) are split again with this [m]
+  int min_cluster_points = 6;      ///< smaller clusters are ignored
+  int max_cluster_points = 20000;  ///< larger clusters are ignored
+  double min_cluster_extent_m =
+      0.45;  ///< smaller bounding-box side: too small for a visible ring arc [m]
+  double max_cluster_extent_m =
+      2.5;  ///< larger bounding-box side: planes are removed and the rest re-clustered [m]
+  double plane_threshold_m = 0.06;  ///< plane RANSAC inlier distance (wall removal) [m]
+  double plane_min_extent_m =
+      1.8;  ///< a plane patch larger than this (ring + mast ≤ 1.45 m) is removed [m]
+  int plane_min_points = 30;  ///< smaller planes are not removed
+  int max_planes = 10;        ///< planes removed per oversized cluster
+  int plane_iterations = 60;  ///< plane RANSAC iterations per plane
+  double ransac_threshold_m =
+      0.05;                     ///< inlier distance to the circle: half the band (4 cm) + noise [m]
+  int ransac_iterations = 600;  ///< maximum RANSAC iterations per cluster (adaptive, 99 %)
+  double ransac_voxel_m =
+      0.06;  ///< hypotheses are sampled and scored on a voxel-downsampled cluster, so
+             ///< that a dense chassis face near the sensor does not outnumber the thin ring [m]
+  double min_sample_spacing_m = 0.15;  ///< sampled points closer than this are ill-conditioned [m]
+  double hole_weight =
+      1.0;  ///< score penalty per point inside the hole (in the ring's plane, ρ < 0.6 r)
+  double shell_weight =
+      0.5;  ///< score penalty per point 1.5–3 thresholds from the circle (a surface, not a band)
+  int min_inliers = 6;  ///< fewer inliers: no ring (3 for the sample + 3 that confirm it)
+  double min_inlier_ratio =
+      0.0;  ///< inliers / cluster points (0: off; near the sensor a chassis or crate
+            ///< outnumbers the thin ring many times, the hole and shell tests decide)
+  double min_arc_coverage = 0.10;  ///< share of 36 angular bins of the circle that hold inliers
+  double max_normal_tilt_deg =
+      20.0;  ///< the ring stands upright on its vehicle: largest angle of its axis
+             ///< out of the horizontal plane (90: any orientation) [deg]
+  double min_inplane_spread_m =
+      0.05;  ///< smaller in-plane std of the inliers (full circle: r/√2) [m]
+  double max_hole_fraction =
+      0.25;  ///< returns inside 0.6 r of the fit, per inlier: a ring is hollow
+  double max_shell_fraction =
+      0.5;  ///< returns 1.5–3 thresholds from the circle, per inlier: a ring is thin
+  double max_rms_m = 0.04;  ///< RMS point-to-circle distance of the refined fit [m]
+  std::uint32_t seed = 1;   ///< RANSAC seed (deterministic runs)
 
   void validate() const;
 };
@@ -47,23 +104,28 @@ struct RingDetectorConfig {
 /// One detected ring.
 struct RingDetection {
   Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normal_world = Eigen::Vector3d::UnitX();  ///< unit, sign chosen to face the sensor
+  Eigen::Vector3d normal_world =
+      Eigen::Vector3d::UnitX();  ///< unit, sign chosen to face the sensor
   double radius_m = 0.0;
   int inliers = 0;
   int cluster_points = 0;
-  double rms_m = 0.0;           ///< RMS point-to-circle distance of the inliers [m]
-  double arc_coverage = 0.0;    ///< share of the circle's angular bins holding inliers
+  double rms_m = 0.0;         ///< RMS point-to-circle distance of the inliers [m]
+  double arc_coverage = 0.0;  ///< share of the circle's angular bins holding inliers
+  double score = 0.0;         ///< inliers × arc coverage: what ranks the detections
+  int hole_points = 0;        ///< returns inside the hole (in the plane, ρ < 0.6 r)
+  int shell_points = 0;       ///< returns 1.5–3 inlier thresholds from the circle
 };
 
 /// Outcome of `RingDetector::detect`.
 struct RingDetectionResult {
   enum class Status { kDetected, kNoRing, kEmptyScan, kNoValidPoints, kInvalidOrigin };
   Status status = Status::kNoRing;
-  std::string message;                 ///< why nothing was detected (empty when kDetected)
-  std::vector<RingDetection> rings;    ///< best first (most inliers)
-  int points_used = 0;                 ///< after cropping and ground removal
-  int points_non_finite = 0;           ///< NaN/inf points skipped
-  int clusters = 0;                    ///< clusters examined
+  std::string message;               ///< why nothing was detected (empty when kDetected)
+  std::vector<RingDetection> rings;  ///< best first (highest score)
+  int points_used = 0;               ///< after cropping and ground removal
+  int points_non_finite = 0;         ///< NaN/inf points skipped
+  int clusters = 0;                  ///< candidate clusters examined by the circle RANSAC
+  int planes_removed = 0;            ///< wall patches removed from oversized clusters
   bool detected() const { return status == Status::kDetected; }
 };
 
@@ -82,7 +144,7 @@ class RingDetector {
 
   const RingDetectorConfig& config() const { return config_; }
 
-  /// Detect rings in a scan of world points seen from sensor_origin_world.
+  /// Detect rings in a (deskewed) scan of world points seen from sensor_origin_world.
   RingDetectionResult detect(const std::vector<Eigen::Vector3d>& points_world,
                              const Eigen::Vector3d& sensor_origin_world,
                              const std::optional<RegionOfInterest>& roi = std::nullopt) const;
@@ -92,16 +154,18 @@ class RingDetector {
 };
 
 /// Least-squares refinement of a 3-D circle (centre, unit normal, radius) on the given points,
-/// Gauss–Newton on the point-to-circle distance starting from the given guess. Exposed for
-/// tests. Returns the RMS distance after refinement.
+/// Levenberg–Marquardt on the point-to-circle distance starting from the given guess. Exposed
+/// for tests. Returns the RMS distance after refinement.
 double refine_circle(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d& center,
-                     Eigen::Vector3d& normal, double& radius, int iterations = 10, bool fix_radius = false);
+                     Eigen::Vector3d& normal, double& radius, int iterations = 10,
+                     bool fix_radius = false);
 
 /// Exact Euclidean clustering: connected components of the graph linking points closer than
 /// tolerance_m; components with a size outside [min_points, max_points] are dropped. Each
 /// cluster lists point indices in increasing order; clusters are ordered by their first index.
-std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector3d>& points, double tolerance_m,
-                                                 int min_points, int max_points);
+std::vector<std::vector<int>> euclidean_clusters(const std::vector<Eigen::Vector3d>& points,
+                                                 double tolerance_m, int min_points,
+                                                 int max_points);
 
 /// Distance of a point to a 3-D circle.
 double point_to_circle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& center,

@@ -1,0 +1,86 @@
+#include "lio_run.hpp"
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <fstream>
+
+#include "earol/core/error.hpp"
+#include "earol/core/math.hpp"
+#include "earol/core/so3.hpp"
+#include "earol/io/pcd.hpp"
+
+namespace earol::app {
+
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == "VmHWM:") {
+      double kb = 0.0;
+      in >> kb;
+      return kb / 1024.0;
+    }
+    std::string rest;
+    std::getline(in, rest);
+  }
+  return 0.0;
+}
+
+lio::Config lio_config_for_mode(const VehicleConfig& vehicle, const std::string& mode) {
+  EAROL_CHECK(mode == "earol" || mode == "baseline",
+              "--mode must be earol or baseline, got '" << mode << "'");
+  lio::Config c = mode == "earol" ? lio::Config::earol() : lio::Config::baseline();
+  c.apply_vehicle(vehicle);
+  return c;
+}
+
+std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder) {
+  std::vector<io::TumPose> poses;
+  poses.reserve(recorder.trajectory().size());
+  for (const lio::StampedBodyPose& p : recorder.trajectory()) {
+    poses.push_back({p.stamp_s, p.T_world_body});
+  }
+  return poses;
+}
+
+nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& recorder) {
+  const lio::OdometryStats& s = odom.stats();
+  nlohmann::json j;
+  j["scans"] = s.scans_processed;
+  j["ms_per_scan_median"] = recorder.ms_per_scan_median();
+  j["ms_per_scan_p99"] = recorder.ms_per_scan_p99();
+  j["degenerate_scans"] = s.degenerate_scans;
+  j["peak_rss_mb"] = peak_rss_mb();
+  j["trajectory_poses"] = recorder.trajectory().size();
+  j["empty_scans"] = s.empty_scans;
+  j["scans_too_few_matches"] = s.scans_too_few_matches;
+  j["scans_skipped_uninitialised"] = s.scans_skipped_uninitialised;
+  j["scans_out_of_order"] = s.scans_out_of_order;
+  j["nonfinite_points"] = s.nonfinite_points;
+  j["imu_samples"] = s.imu_samples;
+  j["imu_out_of_order"] = s.imu_out_of_order;
+  j["imu_nonfinite"] = s.imu_nonfinite;
+  j["imu_gaps"] = s.imu_gaps;
+  j["imu_max_gap_s"] = s.imu_max_gap_s;
+  j["clock_jumps"] = s.clock_jumps;
+  j["rest_detected"] = s.rest_detected;
+  j["diverged"] = recorder.diverged();
+  j["max_position_std_m"] = recorder.max_position_std_m();
+  j["mean_abs_residual_m"] = recorder.mean_abs_residual_m();
+  j["mean_scan_voxel_m"] = recorder.mean_voxel_size_m();
+  j["matching_map_voxels"] = odom.matching_map().num_voxels();
+  const Eigen::Vector3d rpy = so3::roll_pitch_yaw(odom.T_body_imu().linear()) * 180.0 / kPi;
+  j["T_body_imu_rpy_deg"] = {rpy.x(), rpy.y(), rpy.z()};
+  return j;
+}
+
+void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
+                       const lio::RunRecorder& recorder) {
+  std::filesystem::create_directories(dir);
+  io::write_tum(dir + "/trajectory.tum", tum_poses(recorder));
+  std::vector<Eigen::Vector3f> map;
+  for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
+  if (!map.empty()) io::write_pcd(dir + "/map.pcd", map);
+}
+
+}  // namespace earol::app

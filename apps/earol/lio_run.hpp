@@ -1,0 +1,38 @@
+#pragma once
+/// \file
+/// What `earol lio` and `earol bench localization` share about a run of the LiDAR-inertial
+/// odometry: the configuration of a vehicle in a mode, the stats.json fields (DESIGN.md names)
+/// and the output files (trajectory.tum, map.pcd).
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "earol/core/platform.hpp"
+#include "earol/io/tum.hpp"
+#include "earol/lio/config.hpp"
+#include "earol/lio/odometry.hpp"
+#include "earol/lio/run_recorder.hpp"
+
+namespace earol::app {
+
+/// Peak resident set size of this process [MB] (VmHWM of /proc/self/status; 0 if unknown).
+double peak_rss_mb();
+
+/// lio::Config of a vehicle (extrinsics and sensor noise) in a mode: "earol" (the paper's
+/// additions on) or "baseline" (FAST-LIO2-equivalent). Throws earol::Error for another mode.
+lio::Config lio_config_for_mode(const VehicleConfig& vehicle, const std::string& mode);
+
+/// The recorded body trajectory (T_world_body at scan ends) as TUM poses.
+std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder);
+
+/// The stats.json fields of a run: scans, ms_per_scan_median, ms_per_scan_p99,
+/// degenerate_scans, peak_rss_mb and the odometry's health counters.
+nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& recorder);
+
+/// Writes `dir`/trajectory.tum and, when the global map has points, `dir`/map.pcd (creating
+/// `dir`). Throws earol::Error when a file cannot be written.
+void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
+                       const lio::RunRecorder& recorder);
+
+}  // namespace earol::app
