@@ -110,6 +110,7 @@ void run_jobs(std::vector<Job>& all, const std::string& exe, int jobs, bool reus
         if (line == job.command) {
           job.exit_code = 0;
           job.reused = true;
+          f >> job.wall_s;  // the original run's wall time, when recorded
         }
       }
       if (!job.reused) {
@@ -120,7 +121,7 @@ void run_jobs(std::vector<Job>& all, const std::string& exe, int jobs, bool reus
         job.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         job.exit_code = status == -1 ? -1 : WEXITSTATUS(status);
         // 0: success, 1: the run completed but e.g. the mission failed — both are results.
-        if (job.exit_code == 0 || job.exit_code == 1) std::ofstream(done) << job.command << "\n";
+        if (job.exit_code == 0 || job.exit_code == 1) std::ofstream(done) << job.command << "\n" << job.wall_s << "\n";
       }
       const int n = ++finished;
       std::lock_guard<std::mutex> lock(print_mutex);
@@ -154,7 +155,7 @@ struct Stat {
   double mean = std::numeric_limits<double>::quiet_NaN();
   double std = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> values;
-  int missing = 0;  ///< non-finite values left out (failed runs)
+  int missing = 0;  ///< non-finite values left out (failed or incomparable runs)
 };
 
 Stat stat_of(const std::vector<double>& values) {
@@ -188,7 +189,7 @@ std::string pm(const Stat& s, int decimals) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%.*f ± %.*f", decimals, s.mean, decimals, s.std);
   std::string out = buf;
-  if (s.missing > 0) out += " (" + std::to_string(s.missing) + " failed)";
+  if (s.missing > 0) out += " (" + std::to_string(s.missing) + " left out)";
   return out;
 }
 
@@ -388,6 +389,7 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
 
       // --- 3. Dynamic target tracking ---
       std::map<std::string, std::vector<double>> tr;
+      std::vector<std::uint64_t> incomparable_seeds;
       for (std::uint64_t s : seeds) {
         const nlohmann::json p = json_or_empty(out + "/runs/" + track_name("perception", s) + "/summary.json");
         const nlohmann::json d = json_or_empty(out + "/runs/" + track_name("differential", s) + "/summary.json");
@@ -401,15 +403,21 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
           tr[std::string("success_") + (pair == &p ? "perception" : "differential")].push_back(
               pair->contains("success") ? ((*pair)["success"].get<bool>() ? 1.0 : 0.0) : std::nan(""));
         }
-        // Per-seed reductions vs the differential baseline (same seed, same route).
-        tr["cumulative_reduction_pct"].push_back(
-            reduction_pct(number_or_nan(p, "tracking_cumulative_deg"), number_or_nan(d, "tracking_cumulative_deg")));
-        tr["max_reduction_pct"].push_back(reduction_pct(number_or_nan(p, "tracking_max_deg"), number_or_nan(d, "tracking_max_deg")));
-        tr["t_sum_reduction_pct"].push_back(reduction_pct(number_or_nan(p, "tracking_t_sum"), number_or_nan(d, "tracking_t_sum")));
-        tr["entropy_improvement_final_pct"].push_back(
-            reduction_pct(number_or_nan(p, "final_global_entropy_bits"), number_or_nan(d, "final_global_entropy_bits")));
-        tr["entropy_improvement_mean_pct"].push_back(
-            reduction_pct(number_or_nan(p, "mean_global_entropy_bits"), number_or_nan(d, "mean_global_entropy_bits")));
+        // Per-seed reductions vs the differential baseline (same seed, same route), only when
+        // both runs completed the route: a run stuck until the time limit sums its error over
+        // a different (longer) task and would make the comparison meaningless.
+        // (--quick cuts both runs at the same time, so they stay comparable.)
+        const bool both = o->quick || (p.value("success", false) && d.value("success", false));
+        if (!both) incomparable_seeds.push_back(s);
+        auto only_both = [both](double v) { return both ? v : std::numeric_limits<double>::quiet_NaN(); };
+        tr["cumulative_reduction_pct"].push_back(only_both(
+            reduction_pct(number_or_nan(p, "tracking_cumulative_deg"), number_or_nan(d, "tracking_cumulative_deg"))));
+        tr["max_reduction_pct"].push_back(only_both(reduction_pct(number_or_nan(p, "tracking_max_deg"), number_or_nan(d, "tracking_max_deg"))));
+        tr["t_sum_reduction_pct"].push_back(only_both(reduction_pct(number_or_nan(p, "tracking_t_sum"), number_or_nan(d, "tracking_t_sum"))));
+        tr["entropy_improvement_final_pct"].push_back(only_both(
+            reduction_pct(number_or_nan(p, "final_global_entropy_bits"), number_or_nan(d, "final_global_entropy_bits"))));
+        tr["entropy_improvement_mean_pct"].push_back(only_both(
+            reduction_pct(number_or_nan(p, "mean_global_entropy_bits"), number_or_nan(d, "mean_global_entropy_bits"))));
       }
       std::map<std::string, Stat> ts;
       nlohmann::json tracking = nlohmann::json::object();
@@ -448,6 +456,10 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       results["jobs"] = o->jobs;
       results["wall_time_s"] = wall_s;
       results["failed_runs"] = failed_runs;
+      results["tracking_seeds_not_compared"] = incomparable_seeds;
+      double run_wall_sum = 0.0;
+      for (const Job& j : jobs) run_wall_sum += j.wall_s;
+      results["runs_wall_time_sum_s"] = run_wall_sum;
       nlohmann::json run_list = nlohmann::json::array();
       for (const Job& j : jobs) {
         run_list.push_back({{"name", j.name}, {"exit_code", j.exit_code}, {"wall_s", j.wall_s}, {"reused", j.reused}});
@@ -556,6 +568,12 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
             "seed, but the closed loop replans on the maps it builds, so the routes can differ by a few cm.\n\n"
             "![entropy over steps](figures/fig5_entropy.png)\n\n![entropy images](figures/fig5_entropy_images.png)\n\n"
             "![tracking error](figures/fig6_tracking_error.png)\n\n";
+      if (!incomparable_seeds.empty()) {
+        md << "Seeds left out of the reductions because one of the two runs did not complete the route "
+              "(time limit or failsafe):";
+        for (std::uint64_t sd : incomparable_seeds) md << " " << sd;
+        md << ". Their raw figures are still in the per-mode rows above and in results.json.\n\n";
+      }
       md << "## Where the simulation disagrees with the paper\n\n";
       std::vector<std::string> notes;
       if (!(std::isfinite(cr.mean) && cr.mean >= 60.0) || !(std::isfinite(mr.mean) && mr.mean >= 50.0)) {
@@ -578,8 +596,9 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       if (!(std::isfinite(map_err.mean) && map_err.mean <= 0.05)) notes.push_back("Outdoor map error " + pm(map_err, 3) + " m exceeds the 5 cm goal.");
       if (notes.empty()) notes.push_back("No headline figure disagrees beyond the thresholds above.");
       for (const std::string& n : notes) md << "- " << n << "\n";
-      md << "\nMachine: " << std::thread::hardware_concurrency() << " hardware threads; wall time " << f1(wall_s, 0)
-         << " s with " << o->jobs << " jobs.\n";
+      md << "\nMachine: " << std::thread::hardware_concurrency() << " hardware threads; this invocation took " << f1(wall_s, 0)
+         << " s with " << o->jobs << " jobs; the runs' own wall times sum to " << f1(run_wall_sum, 0) << " s"
+         << (o->reuse ? " (reused runs keep their original times)" : "") << ".\n";
       {
         std::ofstream f(out + "/report.md");
         EAROL_CHECK(f.good(), "cannot write '" << out << "/report.md'");

@@ -337,7 +337,7 @@ EsdfUpdateResult Esdf::update(const OccupancyGrid& grid) {
   changed_slots_.clear();
   grid.refresh_occupancy_mask_storage(config_.unknown_is_occupied, occupied_, changed_slots_);
   result.cells_changed = static_cast<int>(changed_slots_.size());
-  if (result.cells_changed == 0 && !moved) return result;
+  if (result.cells_changed == 0 && !moved) return finish(result);
   const std::size_t nx = static_cast<std::size_t>(size_.x()),
                     ny = static_cast<std::size_t>(size_.y());
   std::uint8_t* const first_lines = dirty_[kPassAxis[0]].data();

@@ -117,6 +117,8 @@ void OccupancyGridConfig::validate() const {
               "occupancy.prob_occupied must lie between the clamp limits, got " << prob_occupied);
   EAROL_CHECK(std::isfinite(max_range_m) && max_range_m > 0.0,
               "occupancy.max_range_m must be positive, got " << max_range_m);
+  EAROL_CHECK(max_range_m / resolution_m < 1.0e8,
+              "occupancy.max_range_m / resolution_m must be below 1e8 cells, got " << max_range_m / resolution_m);
   EAROL_CHECK(min_range_m >= 0.0 && min_range_m < max_range_m,
               "occupancy.min_range_m must be in [0, max_range_m), got " << min_range_m);
 }

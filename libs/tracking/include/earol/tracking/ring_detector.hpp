@@ -72,7 +72,7 @@ struct RingDetectorConfig {
   int plane_iterations = 60;  ///< plane RANSAC iterations per plane
   double ransac_threshold_m =
       0.05;                     ///< inlier distance to the circle: half the band (4 cm) + noise [m]
-  int ransac_iterations = 600;  ///< maximum RANSAC iterations per cluster (adaptive, 99 %)
+  int ransac_iterations = 1200;  ///< maximum RANSAC iterations per cluster (adaptive, 99 %)
   double ransac_voxel_m =
       0.06;  ///< hypotheses are sampled and scored on a voxel-downsampled cluster, so
              ///< that a dense chassis face near the sensor does not outnumber the thin ring [m]
