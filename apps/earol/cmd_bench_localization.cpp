@@ -1,7 +1,11 @@
 // `earol bench localization --world NAME --mount tilted|upright --mode earol|baseline --seed N
-//  [--crop-above-m X] [--out DIR] --json F`: record a flight in memory with the simulator, run
-// the odometry over it and evaluate against ground truth (io's trajectory_eval).
+//  [--crop-above-m X] [--out DIR] [--laps N] --json F`: record a flight in memory with the
+// simulator, run the odometry over it and evaluate against ground truth (io's trajectory_eval).
+// With --laps N the built-in path is flown N times back to back and streamed scan by scan into
+// the odometry (nothing held but the ground truth), sampling the process's RSS over sim time:
+// the long-run memory benchmark of issue 5.
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -49,6 +53,90 @@ void disable_part(lio::Config& c, const std::string& part) {
   }
 }
 
+/// --laps: the flight streamed into the odometry (sim::stream_flight), memory sampled over
+/// sim time. Fills the JSON's memory fields and returns the evaluation.
+io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int laps,
+                        const VehicleConfig& vehicle, const sim::RecordConfig& rcfg_in,
+                        lio::Odometry& odom, lio::RunRecorder& rec, double rss_every_s,
+                        nlohmann::json& j) {
+  constexpr double kTransferS = 6.0;  // on the ground from the landing to the take-off pose
+  const sim::FlightPath path = sim::FlightPath::repeated(lap, laps, kTransferS);
+  sim::RecordConfig rcfg = rcfg_in;
+  Progress progress("record+lio");
+  rcfg.progress = [&](double f) { progress.update(f); };
+  // Lap k ends (lands) at rest_s + k (T + transfer) + T since the start of the recording.
+  std::vector<double> lap_end_s;
+  for (int k = 0; k < laps; ++k) {
+    lap_end_s.push_back(rcfg.rest_s + k * (lap.duration_s() + kTransferS) + lap.duration_s());
+  }
+  nlohmann::json rss_over_time = nlohmann::json::array();
+  nlohmann::json voxels_over_time = nlohmann::json::array();
+  std::vector<double> rss_at_lap_end, buffers_at_lap_end;
+  std::vector<io::TumPose> ref;
+  // What this run keeps for the evaluation and grows linearly with time by design: the ground
+  // truth (100 Hz) and the recorder's per-scan logs (pose + 4 numbers per scan) [MB].
+  const auto run_buffers_mb = [&] {
+    const double bytes = static_cast<double>(ref.size() * sizeof(io::TumPose)) +
+                         static_cast<double>(rec.trajectory().size()) *
+                             (sizeof(lio::StampedBodyPose) + 4 * sizeof(double));
+    return bytes / (1024.0 * 1024.0);
+  };
+  nlohmann::json buffers_over_time = nlohmann::json::array();
+  double next_sample_s = 0.0, peak_sampled = 0.0, points = 0.0;
+  std::size_t scans = 0;
+  const double total_s = rcfg.rest_s + path.duration_s() + rcfg.tail_rest_s;
+  ref.reserve(static_cast<std::size_t>(total_s * rcfg.ground_truth_rate_hz) + 2);
+  sim::RecordingSink sink;
+  sink.imu = [&](const ImuSample& s) {
+    odom.push_imu(s);
+    const double t = s.stamp_s - rcfg.start_stamp_s;
+    const bool lap_end = rss_at_lap_end.size() < lap_end_s.size() && t >= lap_end_s[rss_at_lap_end.size()];
+    if (t >= next_sample_s || lap_end) {
+      const double rss = current_rss_mb();
+      peak_sampled = std::max(peak_sampled, rss);
+      if (t >= next_sample_s) {
+        rss_over_time.push_back({t, rss});
+        voxels_over_time.push_back({t, odom.matching_map().num_voxels()});
+        buffers_over_time.push_back({t, run_buffers_mb()});
+        next_sample_s += rss_every_s;
+      }
+      if (lap_end) {
+        rss_at_lap_end.push_back(rss);
+        buffers_at_lap_end.push_back(run_buffers_mb());
+      }
+    }
+  };
+  sink.scan = [&](LidarScan&& s) {
+    points += static_cast<double>(s.points.size());
+    ++scans;
+    odom.push_scan(s);
+  };
+  sink.ground_truth = [&](const sim::GroundTruthPose& g) { ref.push_back({g.stamp_s, g.T_world_body}); };
+  sim::stream_flight(world, path, vehicle, rcfg, sink);
+  progress.done(std::to_string(odom.stats().scans_processed) + " scans");
+
+  const std::vector<io::TumPose> est = tum_poses(rec);
+  EAROL_CHECK(est.size() >= 2, "the odometry produced " << est.size() << " poses: nothing to evaluate");
+  const io::EvalResult ev = io::evaluate_trajectory(est, ref);
+  j = lio_stats_json(odom, rec);
+  j["laps"] = laps;
+  j["lap_duration_s"] = lap.duration_s();
+  j["transfer_s"] = kTransferS;
+  j["sim_duration_s"] = ref.empty() ? 0.0 : ref.back().stamp_s - ref.front().stamp_s;
+  j["laps_completed"] = rss_at_lap_end.size();
+  j["rss_mb_over_time"] = rss_over_time;
+  j["matching_map_voxels_over_time"] = voxels_over_time;
+  j["rss_mb_sampled_max"] = peak_sampled;
+  j["rss_mb_first_lap_end"] = rss_at_lap_end.empty() ? nlohmann::json() : nlohmann::json(rss_at_lap_end.front());
+  j["rss_mb_last_lap_end"] = rss_at_lap_end.empty() ? nlohmann::json() : nlohmann::json(rss_at_lap_end.back());
+  j["rss_mb_at_lap_ends"] = rss_at_lap_end;
+  j["run_buffers_mb_over_time"] = buffers_over_time;
+  j["run_buffers_mb_at_lap_ends"] = buffers_at_lap_end;
+  j["global_map_kept"] = odom.config().keep_global_map;
+  j["points_per_scan_mean"] = scans == 0 ? 0.0 : points / static_cast<double>(scans);
+  return ev;
+}
+
 }  // namespace
 
 void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
@@ -60,6 +148,8 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
     std::uint64_t seed = 1;
     double crop_above_m = std::numeric_limits<double>::quiet_NaN();
     double duration_s = 0.0;
+    int laps = 0;
+    double rss_every_s = 10.0;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--world", o->world, "built-in world (maze, outdoor, open_field)");
@@ -74,6 +164,12 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
                   "adaptive_voxel, dual_layer, robust): ablation");
   cmd->add_option("--config", o->config, "LIO YAML applied on top of the mode (config/lio/*.yaml)");
   cmd->add_option("--duration-s", o->duration_s, "stop the recording after this long (0 = whole path)");
+  cmd->add_option("--laps", o->laps,
+                  "fly the built-in path N times back to back, streamed into the odometry, and "
+                  "report memory over time (rss_mb_over_time, ...); 0 = one in-memory recording")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--rss-every-s", o->rss_every_s, "--laps: RSS sample interval in sim time [s]")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out, "also write the bag, both TUM files and the map here");
   cmd->add_option("--json", o->json, "result JSON")->required();
   cmd->callback([&runner, o] {
@@ -89,6 +185,8 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
           disabled.push_back(part);
         }
       }
+      EAROL_CHECK(o->laps == 0 || o->out.empty(),
+                  "--out cannot be used with --laps (the streamed flight is not kept)");
       const sim::World world = sim::World::builtin(o->world);
       const sim::FlightPath path = sim::FlightPath::builtin(o->world, o->seed);
       VehicleConfig vehicle;
@@ -97,19 +195,46 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       rcfg.seed = o->seed;
       rcfg.crop_above_m = o->crop_above_m;
       rcfg.max_duration_s = o->duration_s;
+      const auto make_config = [&](const VehicleConfig& v) {
+        lio::Config config = lio_config_for_mode(v, o->mode);
+        if (!o->config.empty()) {
+          io::LioRunConfig rc;
+          rc.lio = config;
+          config = io::load_lio_config(o->config, rc).lio;
+        }
+        for (const std::string& part : disabled) disable_part(config, part);
+        return config;
+      };
+      if (o->laps > 0) {
+        lio::Odometry odom(make_config(vehicle));
+        lio::RunRecorder rec;
+        rec.attach(odom);
+        nlohmann::json j;
+        const io::EvalResult ev =
+            run_laps(world, path, o->laps, vehicle, rcfg, odom, rec, o->rss_every_s, j);
+        j["world"] = o->world;
+        j["mount"] = o->mount;
+        j["mode"] = o->mode;
+        j["seed"] = o->seed;
+        j["disabled"] = o->disable;
+        j.update(eval_json(ev));
+        write_json(o->json, j);
+        const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
+        std::printf("%s %s %s seed %llu, %d laps (%.0f s): ate_rmse %.3f m, z_drift_max %.3f m, "
+                    "rss first/last lap end %.1f/%.1f MB, peak %.1f MB\n",
+                    o->world.c_str(), o->mount.c_str(), o->mode.c_str(),
+                    static_cast<unsigned long long>(o->seed), o->laps,
+                    j["sim_duration_s"].get<double>(), ev.ate_rmse_m, ev.z_drift_max_m,
+                    num(j["rss_mb_first_lap_end"]), num(j["rss_mb_last_lap_end"]),
+                    j["peak_rss_mb"].get<double>());
+        return kExitOk;
+      }
       Progress rec_progress("record");
       rcfg.progress = [&](double f) { rec_progress.update(f); };
       const sim::Recording recording = sim::record_flight(world, path, vehicle, rcfg);
       rec_progress.done(std::to_string(recording.scans.size()) + " scans");
 
-      lio::Config config = lio_config_for_mode(recording.vehicle, o->mode);
-      if (!o->config.empty()) {
-        io::LioRunConfig rc;
-        rc.lio = config;
-        config = io::load_lio_config(o->config, rc).lio;
-      }
-      for (const std::string& part : disabled) disable_part(config, part);
-      lio::Odometry odom(config);
+      lio::Odometry odom(make_config(recording.vehicle));
       lio::RunRecorder rec;
       rec.attach(odom);
       // A driver publishes a scan after its last point: interleave by scan end time.

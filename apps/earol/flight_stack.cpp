@@ -396,6 +396,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   double last_imu_push_s = -1.0, imu_covered_since_s = 0.0;
   int scans_dropped_no_imu = 0;
   int scans_in_maps = -1;  // odometry.stats().scans_processed when the maps were last fed
+  LidarScan registered_scan;  // the last scan handed to the odometry (its returns feed the maps)
   if (use_lio) {
     odometry.set_scan_callback([&](const lio::ScanResult& r, const OdometryState&) {
       if (r.status == lio::ScanResult::Status::kUpdated || r.status == lio::ScanResult::Status::kMapInitialised) {
@@ -485,6 +486,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (!dropout && use_lio && imu_covers_scan) {
         ScopedTimer timer(summary.timing["lio_update"]);
         odometry.push_scan(scan);
+        registered_scan = scan;  // processed now or at the next IMU sample, before the next scan
         const OdometryState after = odometry_in_world();
         if (after.health == OdometryHealth::kDegenerate) ++summary.degenerate_scans;
       }
@@ -496,10 +498,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       const bool new_registration = use_lio && odometry.initialized() &&
                                     odometry.stats().scans_processed != scans_in_maps;
       if (new_registration) {
+        // Every return of the registered scan at the odometry's pose, as the true-pose branch
+        // below does: the odometry's own scan is downsampled at its adaptive voxel (0.15–0.8 m),
+        // too sparse for 0.1 m planning cells (walls came out with holes the planner cut
+        // through).
         scans_in_maps = odometry.stats().scans_processed;
-        for (const auto& p : odometry.last_scan_world()) scan_world.push_back(p + p_world_odom);
         const OdometryState now = odometry_in_world();
-        origin_world = (now.T_world_body * T_body_lidar).translation();
+        const Eigen::Isometry3d T_wl = now.T_world_body * T_body_lidar;
+        for (const LidarPoint& lp : registered_scan.points) scan_world.push_back(T_wl * lp.position());
+        origin_world = T_wl.translation();
       } else if (!use_lio) {
         const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
         for (const LidarPoint& lp : scan.points) scan_world.push_back(T_wl * lp.position());

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
@@ -24,6 +25,14 @@ double peak_rss_mb() {
     std::getline(in, rest);
   }
   return 0.0;
+}
+
+double current_rss_mb() {
+  std::ifstream in("/proc/self/statm");
+  double size_pages = 0.0, resident_pages = 0.0;
+  if (!(in >> size_pages >> resident_pages)) return 0.0;
+  const long page_bytes = sysconf(_SC_PAGESIZE);
+  return page_bytes > 0 ? resident_pages * static_cast<double>(page_bytes) / (1024.0 * 1024.0) : 0.0;
 }
 
 lio::Config lio_config_for_mode(const VehicleConfig& vehicle, const std::string& mode) {

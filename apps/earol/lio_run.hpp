@@ -19,6 +19,10 @@ namespace earol::app {
 /// Peak resident set size of this process [MB] (VmHWM of /proc/self/status; 0 if unknown).
 double peak_rss_mb();
 
+/// Current resident set size of this process [MB] (resident pages of /proc/self/statm; 0 if
+/// unknown).
+double current_rss_mb();
+
 /// lio::Config of a vehicle (extrinsics and sensor noise) in a mode: "earol" (the paper's
 /// additions on) or "baseline" (FAST-LIO2-equivalent). Throws earol::Error for another mode.
 lio::Config lio_config_for_mode(const VehicleConfig& vehicle, const std::string& mode);

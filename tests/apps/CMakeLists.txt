@@ -19,3 +19,12 @@ earol_cli_test(apps_unknown_subcommand 2 "" no-such-command)
 # A short closed-loop flight (LIO in the loop) writes the outputs of the contract.
 add_test(NAME apps_sim_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/sim_smoke)
 set_tests_properties(apps_sim_smoke PROPERTIES LABELS apps TIMEOUT 600)
+# Failure injection mid-flight: LiDAR dropout (2 s) and IMU gap (0.3 s), events in summary.json.
+add_test(NAME apps_sim_failures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_failures.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/sim_failures)
+set_tests_properties(apps_sim_failures PROPERTIES LABELS apps TIMEOUT 300)
+# `earol bench paper --quick` on one seed: the results.json contract.
+add_test(NAME apps_bench_paper_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_paper_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_paper_smoke)
+set_tests_properties(apps_bench_paper_smoke PROPERTIES LABELS apps TIMEOUT 400)
+# `earol bench localization --laps`: the streamed long-run memory benchmark's JSON contract (~5 s).
+add_test(NAME apps_bench_localization_laps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_localization_laps.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_localization_laps)
+set_tests_properties(apps_bench_localization_laps PROPERTIES LABELS apps TIMEOUT 120)

@@ -197,6 +197,46 @@ FlightPath FlightPath::from_knots(const std::vector<double>& t_s,
   return path;
 }
 
+FlightPath FlightPath::repeated(const FlightPath& lap, int laps, double transfer_s) {
+  EAROL_CHECK(!lap.position_.empty(), "repeated flight path: the lap is empty");
+  EAROL_CHECK(laps >= 1, "repeated flight path: laps must be >= 1, got " << laps);
+  EAROL_CHECK(std::isfinite(transfer_s) && transfer_s > 0.0,
+              "repeated flight path: transfer_s must be positive, got " << transfer_s);
+  const double T = lap.duration_s();
+  for (int order = 1; order <= 3; ++order) {
+    EAROL_CHECK(lap.position_.derivative(0.0, order).norm() < 1e-6 &&
+                    lap.position_.derivative(T, order).norm() < 1e-6 &&
+                    std::abs(lap.yaw_.derivative(0.0, order).x()) < 1e-6 &&
+                    std::abs(lap.yaw_.derivative(T, order).x()) < 1e-6,
+                "repeated flight path: the lap must start and end at rest (derivative "
+                    << order << " is not zero)");
+  }
+  FlightPath out = lap;
+  const Eigen::Vector3d p_start = lap.position_.position(0.0);
+  const Eigen::Vector3d p_end = lap.position_.position(T);
+  double yaw_offset = 0.0;  // added to every later lap's yaw (multiples of 2π)
+  for (int k = 1; k < laps; ++k) {
+    const double yaw_end = lap.yaw(T) + yaw_offset;
+    const double yaw_next = yaw_end + so3::wrap_angle(lap.yaw(0.0) - yaw_end);
+    out.position_.add_piece(transfer_s, septic_hermite(rest_at(p_end), rest_at(p_start), transfer_s));
+    Eigen::Matrix<double, 3, 4> y0 = Eigen::Matrix<double, 3, 4>::Zero();
+    Eigen::Matrix<double, 3, 4> y1 = Eigen::Matrix<double, 3, 4>::Zero();
+    y0(0, 0) = yaw_end;
+    y1(0, 0) = yaw_next;
+    out.yaw_.add_piece(transfer_s, septic_hermite(y0, y1, transfer_s));
+    yaw_offset = yaw_next - lap.yaw(0.0);
+    for (const Trajectory::Piece& piece : lap.position_.pieces()) {
+      out.position_.add_piece(piece.duration_s, piece.coeffs);
+    }
+    for (const Trajectory::Piece& piece : lap.yaw_.pieces()) {
+      Trajectory::Coefficients c = piece.coeffs;
+      c(0, 0) += yaw_offset;
+      out.yaw_.add_piece(piece.duration_s, c);
+    }
+  }
+  return out;
+}
+
 double FlightPath::yaw(double t_s) const { return yaw_.position(t_s).x(); }
 
 KinematicState FlightPath::evaluate(double t_s) const {

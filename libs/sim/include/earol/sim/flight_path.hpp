@@ -75,6 +75,13 @@ class FlightPath {
                                const std::vector<Eigen::Matrix<double, 3, 4>>& p_derivs,
                                const std::vector<Eigen::Vector4d>& yaw_derivs);
 
+  /// `laps` copies of `lap` flown back to back, continuously: after each landing the vehicle
+  /// moves on the ground in `transfer_s` (a C³ rest-to-rest septic, yaw turned the short
+  /// way) from the landing pose to the take-off pose, then flies the lap again. A lap that
+  /// lands where it took off gets a transfer that stays at rest. Throws when `lap` is empty
+  /// or does not start and end at rest, laps < 1 or transfer_s <= 0. laps = 1 returns `lap`.
+  static FlightPath repeated(const FlightPath& lap, int laps, double transfer_s = 6.0);
+
   /// State at t_s since the start (clamped to [0, duration]; at rest outside).
   KinematicState evaluate(double t_s) const;
   double duration_s() const { return position_.empty() ? 0.0 : position_.duration(); }

@@ -61,6 +61,20 @@ struct RecordConfig {
 Recording record_flight(const World& world, const FlightPath& path, const VehicleConfig& vehicle,
                         const RecordConfig& config = {});
 
+/// Receives a flight while it is recorded, sample by sample in time order, as a driver
+/// publishes it: ground truth and IMU at their stamps, each scan once its last point is
+/// taken (before the first IMU sample after its end stamp). Empty members are skipped.
+struct RecordingSink {
+  std::function<void(const ImuSample&)> imu;
+  std::function<void(LidarScan&&)> scan;
+  std::function<void(const GroundTruthPose&)> ground_truth;
+};
+
+/// record_flight without holding the recording: the same samples (bit for bit, same seed and
+/// config), streamed to `sink` in time order, so a long flight needs memory for one scan only.
+void stream_flight(const World& world, const FlightPath& path, const VehicleConfig& vehicle,
+                   const RecordConfig& config, const RecordingSink& sink);
+
 /// The state of the recorded flight at t (0 = start of the rest phase), as record_flight sees it.
 KinematicState recorded_kinematics(const FlightPath& path, const RecordConfig& config, double t_s);
 
