@@ -19,6 +19,9 @@ rss = j["rss_mb_over_time"]; vox = j["matching_map_voxels_over_time"]
 assert [t for t, _ in rss] == [0.0, 10.0, 20.0], rss
 assert all(math.isfinite(m) and m > 1.0 for _, m in rss), rss
 assert j["peak_rss_mb"] >= max(m for _, m in rss) - 1e-9, (j["peak_rss_mb"], rss)
+buf = j["run_buffers_mb_over_time"]
+assert [t for t, _ in buf] == [t for t, _ in rss] and 0.0 <= buf[0][1] < buf[-1][1] < 5.0, buf
+assert j["global_map_kept"] is True
 assert vox[0][1] == 0 and vox[-1][1] > 0, vox
 assert j["laps"] == 2 and j["laps_completed"] == 0 and j["rss_mb_first_lap_end"] is None, j["laps_completed"]
 assert 100.0 < j["lap_duration_s"] < 130.0, j["lap_duration_s"]

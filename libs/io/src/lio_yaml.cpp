@@ -36,6 +36,7 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   EAROL_LIO_KEY(max_range_m);
   EAROL_LIO_KEY(range_noise_std_m);
   EAROL_LIO_KEY(max_imu_gap_s);
+  EAROL_LIO_KEY(gap_max_accel_mps2);
   EAROL_LIO_KEY(init_duration_s);
   EAROL_LIO_KEY(rest_gyro_max_rads);
   EAROL_LIO_KEY(rest_acc_std_max);

@@ -36,6 +36,16 @@ mapping::VoxelMapConfig global_map_config(const Config& c) {
   return m;
 }
 
+/// Across an IMU gap the motion is unknown: the mean of the two bracketing samples is held,
+/// and the covariance grows by what an unmodelled acceleration of up to `a_max` could do
+/// (position ½·a·dt², velocity a·dt), so that the next scans may pull the state back.
+void inflate_for_gap(Mat18& P, double dt_s, double a_max_mps2) {
+  const double sp = 0.5 * a_max_mps2 * dt_s * dt_s;
+  const double sv = a_max_mps2 * dt_s;
+  P.block<3, 3>(kP, kP).diagonal().array() += sp * sp;
+  P.block<3, 3>(kV, kV).diagonal().array() += sv * sv;
+}
+
 }  // namespace
 
 Odometry::Odometry(const Config& config)
@@ -236,6 +246,7 @@ void Odometry::propagate_core_to(double t_s, std::vector<ImuSample>& segment) {
     if (dt <= 0.0) continue;
     propagate(x_, P_, 0.5 * (segment[k].gyro_imu + segment[k + 1].gyro_imu),
               0.5 * (segment[k].acc_imu + segment[k + 1].acc_imu), dt, noise_);
+    if (dt > config_.max_imu_gap_s) inflate_for_gap(P_, dt, config_.gap_max_accel_mps2);
   }
   t_core_ = t_s;
   core_imu_ = segment.back();
@@ -272,6 +283,13 @@ ScanResult Odometry::process_scan(const LidarScan& scan) {
     } else {
       // 5. Iterated ESKF update on point-to-plane residuals (EAROL Eq. (9), (13); FAST-LIO2
       //    Eq. 18), damped along degenerate directions (Eq. (10)–(11)).
+      // The Cauchy scale grows with the prior's position uncertainty: after an IMU gap the
+      // prediction can be decimetres off, and a 2 cm kernel would discard the very residuals
+      // that pull it back.
+      if (config_.robust_kernel) {
+        const double var_p = P_.block<3, 3>(kP, kP).diagonal().maxCoeff();
+        match_options_.robust_scale_m = std::sqrt(square(config_.robust_scale_m) + var_p);
+      }
       int iteration = 0;
       auto measure = [&](const NavState& x, LinearizedMeasurement& lin) {
         return linearize(x, iteration++ < 2, lin, r);

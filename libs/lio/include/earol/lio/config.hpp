@@ -35,6 +35,7 @@ struct Config {
   double b_acc_cov = 1e-4;    ///< accelerometer bias walk variance [(m/s²)²] (mapping/b_acc_cov)
   double b_gyr_cov = 1e-4;    ///< gyro bias walk variance [(rad/s)²] (mapping/b_gyr_cov)
   double max_imu_gap_s = 0.1; ///< longer gaps are reported (and propagated across) [s]
+  double gap_max_accel_mps2 = 5.0;  ///< unmodelled acceleration assumed across a gap [m/s²]
 
   // --- Initialisation from the resting start --------------------------------------------------
   double init_duration_s = 1.0;         ///< IMU at rest collected before the filter starts [s]
@@ -97,7 +98,10 @@ struct Config {
   double adaptive_eta = 0.3;           ///< gain η of Eq. (12)
   double adaptive_target_density = 3.0;  ///< N_target: raw points per occupied voxel
   double adaptive_min_voxel_m = 0.15;  ///< clamp of the adaptive voxel [m]
-  double adaptive_max_voxel_m = 0.8;   ///< clamp of the adaptive voxel [m]
+  /// Upper clamp of the adaptive voxel [m]. At 0.8 m the upright mount over the open field
+  /// coarsened to 0.78 m (4,800 returns left), every scan was flagged degenerate and the
+  /// damped filter drifted 0.5–1.5 m (RESULTS.md); 0.5 m keeps it at 0.006–0.008 m ATE.
+  double adaptive_max_voxel_m = 0.5;
   bool dual_layer_map = true;          ///< coarse summaries when the fine layer has no match
 
   /// Everything off: the FAST-LIO2-equivalent baseline (same code).
@@ -146,6 +150,7 @@ struct Config {
     EAROL_CHECK(acc_cov > 0.0 && gyr_cov > 0.0 && b_acc_cov >= 0.0 && b_gyr_cov >= 0.0,
                 "lio IMU covariances must be positive (acc_cov, gyr_cov) and >= 0 (biases)");
     EAROL_CHECK(max_imu_gap_s > 0.0, "lio.max_imu_gap_s must be positive");
+    EAROL_CHECK(gap_max_accel_mps2 >= 0.0, "lio.gap_max_accel_mps2 must be >= 0");
     EAROL_CHECK(init_duration_s > 0.0 && init_duration_s < 30.0,
                 "lio.init_duration_s must be in (0, 30) s, got " << init_duration_s);
     EAROL_CHECK(rest_gyro_max_rads > 0.0 && rest_acc_std_max > 0.0,
