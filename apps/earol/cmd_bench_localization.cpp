@@ -205,6 +205,15 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         for (const std::string& part : disabled) disable_part(config, part);
         return config;
       };
+      // What every result carries: the run's identity and the trajectory accuracy.
+      const auto describe_run = [&](nlohmann::json& j, const io::EvalResult& ev) {
+        j["world"] = o->world;
+        j["mount"] = o->mount;
+        j["mode"] = o->mode;
+        j["seed"] = o->seed;
+        j["disabled"] = o->disable;
+        j.update(eval_json(ev));
+      };
       if (o->laps > 0) {
         lio::Odometry odom(make_config(vehicle));
         lio::RunRecorder rec;
@@ -212,12 +221,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         nlohmann::json j;
         const io::EvalResult ev =
             run_laps(world, path, o->laps, vehicle, rcfg, odom, rec, o->rss_every_s, j);
-        j["world"] = o->world;
-        j["mount"] = o->mount;
-        j["mode"] = o->mode;
-        j["seed"] = o->seed;
-        j["disabled"] = o->disable;
-        j.update(eval_json(ev));
+        describe_run(j, ev);
         write_json(o->json, j);
         const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
         std::printf("%s %s %s seed %llu, %d laps (%.0f s): ate_rmse %.3f m, z_drift_max %.3f m, "
@@ -260,12 +264,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       const io::EvalResult ev = io::evaluate_trajectory(est, ref);
 
       nlohmann::json j = lio_stats_json(odom, rec);
-      j["world"] = o->world;
-      j["mount"] = o->mount;
-      j["mode"] = o->mode;
-      j["seed"] = o->seed;
-      j["disabled"] = o->disable;
-      j.update(eval_json(ev));
+      describe_run(j, ev);
       double points = 0.0;
       for (const LidarScan& s : recording.scans) points += static_cast<double>(s.points.size());
       j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();

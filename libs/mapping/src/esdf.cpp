@@ -26,28 +26,8 @@ void EsdfConfig::validate() const {
 }
 
 void distance_transform_1d(const double* f, int n, double* out, int* v, double* z) {
-  // Lower envelope of the parabolas (q − p)² + f[p].
-  int k = 0;
-  v[0] = 0;
-  z[0] = -std::numeric_limits<double>::infinity();
-  z[1] = std::numeric_limits<double>::infinity();
-  auto intersect = [&](int q, int p) {
-    return ((f[q] + double(q) * q) - (f[p] + double(p) * p)) / (2.0 * (q - p));
-  };
-  for (int q = 1; q < n; ++q) {
-    double s = intersect(q, v[k]);
-    while (s <= z[k]) s = intersect(q, v[--k]);  // z[0] = −∞ stops at k = 0
-    ++k;
-    v[k] = q;
-    z[k] = s;
-    z[k + 1] = std::numeric_limits<double>::infinity();
-  }
-  k = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
-    const double d = q - v[k];
-    out[q] = d * d + f[v[k]];
-  }
+  // The uncapped transform is the capped one with no cap.
+  distance_transform_1d_capped(f, n, std::numeric_limits<double>::infinity(), out, v, z);
 }
 
 void distance_transform_1d_capped(const double* f, int n, double cap, double* out, int* v,

@@ -31,62 +31,16 @@ KinematicState recorded_kinematics(const FlightPath& path, const RecordConfig& c
 
 Recording record_flight(const World& world, const FlightPath& path, const VehicleConfig& vehicle,
                         const RecordConfig& config) {
-  vehicle.validate();
-  config.validate();
-  EAROL_CHECK(path.duration_s() > 0.0, "flight path is empty");
+  // The stream, collected: one generator for both (test_stream_laps checks them bit for bit).
   Recording rec;
   rec.vehicle = vehicle;
   rec.start_stamp_s = config.start_stamp_s;
   rec.rest_s = config.rest_s;
-  double total_s = config.rest_s + path.duration_s() + config.tail_rest_s;
-  if (config.max_duration_s > 0.0) total_s = std::min(total_s, config.max_duration_s);
-  const double crop =
-      std::isnan(config.crop_above_m) ? world.info().crop_above_m : config.crop_above_m;
-
-  // IMU: ideal kinematics through the lever arm, noise and biases from the seed.
-  ImuSimConfig imu_cfg = config.imu;
-  imu_cfg.noise = config.imu_noise;
-  imu_cfg.seed = detail::mix_seed(config.seed, 1);
-  ImuSimulator imu(vehicle.imu, vehicle.lidar.T_body_imu(), imu_cfg);
-  const double imu_dt = 1.0 / vehicle.imu.rate_hz;
-  const std::int64_t n_imu = static_cast<std::int64_t>(std::floor(total_s / imu_dt + 1e-9)) + 1;
-  rec.imu.reserve(static_cast<std::size_t>(n_imu));
-  for (std::int64_t i = 0; i < n_imu; ++i) {
-    const double t = static_cast<double>(i) * imu_dt;
-    ImuSample s = imu.measure(recorded_kinematics(path, config, t));
-    s.stamp_s = config.start_stamp_s + t;
-    rec.imu.push_back(s);
-  }
-
-  // Ground truth of the body.
-  const double gt_dt = 1.0 / config.ground_truth_rate_hz;
-  const std::int64_t n_gt = static_cast<std::int64_t>(std::floor(total_s / gt_dt + 1e-9)) + 1;
-  for (std::int64_t i = 0; i < n_gt; ++i) {
-    const double t = static_cast<double>(i) * gt_dt;
-    const KinematicState k = recorded_kinematics(path, config, t);
-    rec.ground_truth.push_back(GroundTruthPose{config.start_stamp_s + t, k.T_world_body(), k.v_world});
-  }
-
-  // LiDAR frames: every shot from the sensor pose at its own time.
-  LidarParams lidar = vehicle.lidar;
-  if (!config.lidar_noise) lidar.range_noise_std_m = 0.0;
-  Mid360Config mid_cfg = config.lidar;
-  mid_cfg.seed = detail::mix_seed(config.seed, 2);
-  const Mid360 sensor(lidar, mid_cfg, vehicle.platform);
-  const Eigen::Isometry3d T_body_lidar = vehicle.lidar.T_body_lidar();
-  const auto pose = [&](double t) {
-    return Eigen::Isometry3d(recorded_kinematics(path, config, t).T_world_body() * T_body_lidar);
-  };
-  const double frame_s = sensor.frame_duration_s();
-  const std::int64_t n_frames = static_cast<std::int64_t>(std::floor(total_s / frame_s + 1e-9));
-  rec.scans.reserve(static_cast<std::size_t>(n_frames));
-  for (std::int64_t j = 0; j < n_frames; ++j) {
-    const double t0 = static_cast<double>(j) * frame_s;
-    LidarScan scan = sensor.scan(world, pose, t0, crop);
-    scan.stamp_s = config.start_stamp_s + t0;
-    rec.scans.push_back(std::move(scan));
-    if (config.progress) config.progress(static_cast<double>(j + 1) / static_cast<double>(n_frames));
-  }
+  RecordingSink sink;
+  sink.imu = [&rec](const ImuSample& s) { rec.imu.push_back(s); };
+  sink.scan = [&rec](LidarScan&& scan) { rec.scans.push_back(std::move(scan)); };
+  sink.ground_truth = [&rec](const GroundTruthPose& g) { rec.ground_truth.push_back(g); };
+  stream_flight(world, path, vehicle, config, sink);
   return rec;
 }
 
