@@ -45,6 +45,17 @@ em::OccupancyGridConfig grid_config() {
   return c;
 }
 
+/// Where the scans are taken from: inside the room, about flight height.
+const Vector3d kOrigin(0.3, -0.2, 1.0);
+
+/// The local window centred on kOrigin with one 20,000-point room scan inserted.
+em::OccupancyGrid scanned_room(std::uint32_t seed) {
+  em::OccupancyGrid grid(grid_config());
+  grid.recenter(kOrigin);
+  grid.insert_scan(kOrigin, room_scan(kOrigin, 20000, seed));
+  return grid;
+}
+
 void BM_OccupancyInsert20k(benchmark::State& state) {
   em::OccupancyGrid grid(grid_config());
   const Vector3d origin(0.3, -0.2, 1.0);
@@ -56,20 +67,14 @@ void BM_OccupancyInsert20k(benchmark::State& state) {
 BENCHMARK(BM_OccupancyInsert20k)->Unit(benchmark::kMillisecond);
 
 void BM_EsdfFull(benchmark::State& state) {
-  em::OccupancyGrid grid(grid_config());
-  const Vector3d origin(0.3, -0.2, 1.0);
-  grid.recenter(origin);
-  grid.insert_scan(origin, room_scan(origin, 20000, 2));
+  em::OccupancyGrid grid = scanned_room(2);
   em::Esdf esdf;
   for (auto _ : state) benchmark::DoNotOptimize(esdf.rebuild(grid));
 }
 BENCHMARK(BM_EsdfFull)->Unit(benchmark::kMillisecond);
 
 void BM_EsdfIncrementalPillar(benchmark::State& state) {
-  em::OccupancyGrid grid(grid_config());
-  const Vector3d origin(0.3, -0.2, 1.0);
-  grid.recenter(origin);
-  grid.insert_scan(origin, room_scan(origin, 20000, 3));
+  em::OccupancyGrid grid = scanned_room(3);
   em::Esdf esdf;
   esdf.update(grid);
   bool on = false;
@@ -123,10 +128,7 @@ void BM_EsdfWindowShift(benchmark::State& state) {
 BENCHMARK(BM_EsdfWindowShift)->Unit(benchmark::kMillisecond);
 
 void BM_EsdfQueryWithGradient(benchmark::State& state) {
-  em::OccupancyGrid grid(grid_config());
-  const Vector3d origin(0.3, -0.2, 1.0);
-  grid.recenter(origin);
-  grid.insert_scan(origin, room_scan(origin, 20000, 4));
+  em::OccupancyGrid grid = scanned_room(4);
   em::Esdf esdf;
   esdf.update(grid);
   std::mt19937 rng(5);
@@ -142,22 +144,16 @@ void BM_EsdfQueryWithGradient(benchmark::State& state) {
 BENCHMARK(BM_EsdfQueryWithGradient);
 
 void BM_EntropySectorTable(benchmark::State& state) {
-  em::OccupancyGrid grid(grid_config());
-  const Vector3d origin(0.3, -0.2, 1.0);
-  grid.recenter(origin);
-  grid.insert_scan(origin, room_scan(origin, 20000, 6));
+  em::OccupancyGrid grid = scanned_room(6);
   const em::EntropyMap map;
-  for (auto _ : state) benchmark::DoNotOptimize(map.compute_sectors(grid, origin));
+  for (auto _ : state) benchmark::DoNotOptimize(map.compute_sectors(grid, kOrigin));
 }
 BENCHMARK(BM_EntropySectorTable)->Unit(benchmark::kMillisecond);
 
 void BM_SectorEntropyQuery(benchmark::State& state) {
-  em::OccupancyGrid grid(grid_config());
-  const Vector3d origin(0.3, -0.2, 1.0);
-  grid.recenter(origin);
-  grid.insert_scan(origin, room_scan(origin, 20000, 7));
+  em::OccupancyGrid grid = scanned_room(7);
   em::EntropyMap map;
-  map.update(grid, origin);
+  map.update(grid, kOrigin);
   double yaw = -3.0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(map.sector_entropy(yaw));
