@@ -140,6 +140,7 @@ TEST(LioYaml, ShippedConfigsLoad) {
       earol::testing::source_dir() + "/config/lio/fastlio_baseline.yaml", LioRunConfig{});
   EXPECT_FALSE(baseline.lio.bezier_deskew);  // earol: mode: baseline
   EXPECT_FALSE(baseline.lio.degeneracy_damping);
+  EXPECT_FALSE(baseline.lio.robust_kernel);  // every addition, including the Cauchy kernel
 }
 
 /// A file that must be rejected: its text, the line and the key the message must name.

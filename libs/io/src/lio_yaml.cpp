@@ -15,14 +15,7 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   y.read("mode", mode);
   if (!mode.empty()) {
     if (mode != "earol" && mode != "baseline") y.fail("mode", "expected earol or baseline");
-    const lio::Config base = mode == "earol" ? lio::Config::earol() : lio::Config::baseline();
-    c.tilt_calibration = base.tilt_calibration;
-    c.tilt_online_refine = base.tilt_online_refine;
-    c.bezier_deskew = base.bezier_deskew;
-    c.mahalanobis_residuals = base.mahalanobis_residuals;
-    c.degeneracy_damping = base.degeneracy_damping;
-    c.adaptive_voxel = base.adaptive_voxel;
-    c.dual_layer_map = base.dual_layer_map;
+    c.set_additions(mode == "earol");
   }
   Eigen::Vector3d t = c.T_body_imu.translation();
   Eigen::Vector3d rpy_deg = so3::roll_pitch_yaw(c.T_body_imu.linear()) * 180.0 / kPi;

@@ -104,17 +104,23 @@ struct Config {
   double adaptive_max_voxel_m = 0.5;
   bool dual_layer_map = true;          ///< coarse summaries when the fine layer has no match
 
+  /// Switches every addition of the paper (and the robust kernel) on or off together: the one
+  /// list of what `--mode earol` adds to `--mode baseline`.
+  void set_additions(bool on) {
+    tilt_calibration = on;
+    tilt_online_refine = on;
+    bezier_deskew = on;
+    mahalanobis_residuals = on;
+    degeneracy_damping = on;
+    adaptive_voxel = on;
+    dual_layer_map = on;
+    robust_kernel = on;
+  }
+
   /// Everything off: the FAST-LIO2-equivalent baseline (same code).
   static Config baseline() {
     Config c;
-    c.tilt_calibration = false;
-    c.tilt_online_refine = false;
-    c.bezier_deskew = false;
-    c.mahalanobis_residuals = false;
-    c.degeneracy_damping = false;
-    c.adaptive_voxel = false;
-    c.dual_layer_map = false;
-    c.robust_kernel = false;
+    c.set_additions(false);
     return c;
   }
   /// Everything on: EAROL.
