@@ -437,7 +437,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         k.t_s = t;
         k.p_world = truth.p_world;
         k.v_world = truth.v_world;
-        k.a_world = quad.acceleration_world();
+        // The touch-down impulse as the accelerometer integrates it over its sample period.
+        k.a_world = quad.acceleration_world() + quad.take_contact_delta_v_world() / (kImuEvery * kSimStepS);
         k.R_world_body = truth.R_world_body;
         k.omega_body = truth.omega_body;
         k.omega_dot_body = quad.angular_acceleration_body();

@@ -120,6 +120,31 @@ TEST(Quadrotor, RestOnGroundDoesNotSinkOrDrift) {
   EXPECT_LT((q.state().p_world.head<2>() - rest.head<2>()).norm(), 1e-6);
 }
 
+TEST(Quadrotor, TouchDownImpulseIsVisibleToAnIntegratingAccelerometer) {
+  // Dropped from 1 m with the rotors off: the velocity an IMU integrates from the sampled
+  // accelerations (every 5 ms, as the flight stack samples it) must return to zero once the
+  // vehicle rests on the ground. Without the contact impulse it would end at −√(2 g h).
+  const PlatformParams platform;
+  QuadrotorConfig config;
+  config.drag = false;
+  Quadrotor q(platform, config);
+  QuadrotorState s;
+  s.p_world = Eigen::Vector3d(0, 0, config.gear_height_m + 1.0);
+  q.reset(s);
+  const double dt_imu = 5e-3;
+  Eigen::Vector3d v_integrated = Eigen::Vector3d::Zero();
+  double v_min = 0.0;
+  for (int i = 0; i < 1000; ++i) {
+    q.step(cmd(0.0), dt_imu);
+    v_integrated += dt_imu * (q.acceleration_world() + q.take_contact_delta_v_world() / dt_imu);
+    v_min = std::min(v_min, v_integrated.z());
+  }
+  ASSERT_TRUE(q.state().on_ground);
+  EXPECT_NEAR(v_min, -std::sqrt(2.0 * kGravity * 1.0), 0.06);  // it did fall
+  EXPECT_LT(v_integrated.norm(), 0.06);                         // and the IMU saw it stop
+  EXPECT_LT(q.take_contact_delta_v_world().norm(), 1e-12);      // taken once
+}
+
 TEST(Quadrotor, MixerRoundTripAndDrag) {
   const PlatformParams platform;
   const Quadrotor q(platform);

@@ -152,6 +152,7 @@ void Quadrotor::reset(const QuadrotorState& state) {
   last_cmd_ = ControlCommand{};
   last_cmd_.thrust_n = 0.0;
   gust_world_.setZero();
+  contact_dv_world_.setZero();
 }
 
 Quadrotor::Derivative Quadrotor::derivative(const Integrated& x, const ControlCommand& cmd) const {
@@ -283,6 +284,7 @@ void Quadrotor::substep(const ControlCommand& cmd, double h) {
   const double rest_z = config_.ground_height_m + config_.gear_height_m;
   if (state_.p_world.z() < rest_z) {
     state_.p_world.z() = rest_z;
+    contact_dv_world_ -= state_.v_world;
     state_.v_world.setZero();
     state_.omega_body.setZero();
     state_.R_world_body = level_with_yaw(state_.R_world_body);

@@ -68,6 +68,15 @@ class Quadrotor {
   Eigen::Vector3d angular_acceleration_body() const;
   /// Acceleration of the body origin in the world at the current state [m/s²].
   Eigen::Vector3d acceleration_world() const;
+  /// Velocity change imposed by ground contact since the last call, world frame [m/s], and
+  /// reset. Touch-down stops the vehicle within one step, an impulse that the instantaneous
+  /// acceleration_world() misses; an IMU sampling every dt adds Δv/dt to the acceleration it
+  /// measures, as a real accelerometer integrating over its sample period would see it.
+  Eigen::Vector3d take_contact_delta_v_world() {
+    const Eigen::Vector3d dv = contact_dv_world_;
+    contact_dv_world_.setZero();
+    return dv;
+  }
 
   /// Rotor thrusts that would produce collective thrust and body torque (X mixer), unclipped.
   Eigen::Vector4d mix(double thrust_n, const Eigen::Vector3d& torque_body_nm) const;
@@ -104,6 +113,7 @@ class Quadrotor {
   QuadrotorState state_;
   ControlCommand last_cmd_;
   Eigen::Vector3d gust_world_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d contact_dv_world_ = Eigen::Vector3d::Zero();  ///< see take_contact_delta_v_world
   std::uint64_t rng_state_ = 0;
   Eigen::Vector3d vibration_phase_ = Eigen::Vector3d::Zero();
 };
