@@ -1,11 +1,15 @@
 // `earol bench localization --world NAME --mount tilted|upright --mode earol|baseline --seed N
-//  [--crop-above-m X] [--out DIR] [--laps N] --json F`: record a flight in memory with the
-// simulator, run the odometry over it and evaluate against ground truth (io's trajectory_eval).
+//  [--crop-above-m X] [--out DIR [--no-bag]] [--laps N] --json F`: record a flight in memory
+// with the simulator, run the odometry over it and evaluate against ground truth (io's
+// trajectory_eval). `--mode earol,baseline` runs each mode in turn over the ONE recording (the
+// same data for both, recorded once); --json and --out then name the mode with `{mode}`.
 // With --laps N the built-in path is flown N times back to back and streamed scan by scan into
 // the odometry (nothing held but the ground truth), sampling the process's RSS over sim time:
 // the long-run memory benchmark of issue 5.
-#include <cmath>
+#include <time.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -137,6 +141,60 @@ io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int
   return ev;
 }
 
+constexpr const char* kModePlaceholder = "{mode}";
+
+/// `text` with every `{mode}` replaced by `mode`.
+std::string with_mode(std::string text, const std::string& mode) {
+  const std::string key = kModePlaceholder;
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + mode.size())) {
+    text.replace(at, key.size(), mode);
+  }
+  return text;
+}
+
+/// "earol", "baseline" or "earol,baseline" → the modes, checked, without duplicates.
+std::vector<std::string> parse_modes(const std::string& text) {
+  std::vector<std::string> modes;
+  std::stringstream list(text);
+  std::string mode;
+  while (std::getline(list, mode, ',')) {
+    EAROL_CHECK(mode == "earol" || mode == "baseline",
+                "--mode: '" << mode << "' in '" << text << "' is not earol or baseline");
+    EAROL_CHECK(std::find(modes.begin(), modes.end(), mode) == modes.end(),
+                "--mode: '" << mode << "' twice in '" << text << "'");
+    modes.push_back(mode);
+  }
+  EAROL_CHECK(!modes.empty(), "--mode: no mode in '" << text << "'");
+  return modes;
+}
+
+double wall_clock_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// CPU time of this process (all threads) [s]: the cost of a stage whatever the machine's load.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// The recording as a ROS bag (/livox/lidar, /livox/imu, /ground_truth), scans by start stamp.
+void write_bag(const std::string& path, const sim::Recording& recording) {
+  io::BagWriter bag(path);
+  std::size_t k = 0;
+  for (const ImuSample& s : recording.imu) {
+    while (k < recording.scans.size() && recording.scans[k].stamp_s <= s.stamp_s) {
+      bag.write_livox("/livox/lidar", recording.scans[k++]);
+    }
+    bag.write_imu("/livox/imu", s, recording.vehicle.imu.acc_in_g);
+  }
+  for (const sim::GroundTruthPose& g : recording.ground_truth) bag.write_pose("/ground_truth", g.stamp_s, g.T_world_body);
+  bag.close();
+}
+
 }  // namespace
 
 void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
@@ -150,12 +208,15 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
     double duration_s = 0.0;
     int laps = 0;
     double rss_every_s = 10.0;
+    bool no_bag = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--world", o->world, "built-in world (maze, outdoor, open_field)");
   cmd->add_option("--mount", o->mount, "LiDAR mount")->check(CLI::IsMember({"tilted", "upright"}));
-  cmd->add_option("--mode", o->mode, "earol (all additions) or baseline (FAST-LIO2-equivalent)")
-      ->check(CLI::IsMember({"earol", "baseline"}));
+  cmd->add_option("--mode", o->mode,
+                  "earol (all additions) or baseline (FAST-LIO2-equivalent); a comma list "
+                  "(earol,baseline) runs each over the same recording, --json/--out naming it {mode}")
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "seed of noise, biases, scan pattern and path perturbation");
   cmd->add_option("--crop-above-m", o->crop_above_m,
                   "remove returns above this height (default: the world's; 0 = off)");
@@ -171,6 +232,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--rss-every-s", o->rss_every_s, "--laps: RSS sample interval in sim time [s]")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out, "also write the bag, both TUM files and the map here");
+  cmd->add_flag("--no-bag", o->no_bag, "--out without the bag (only the TUM files and the map)");
   cmd->add_option("--json", o->json, "result JSON")->required();
   cmd->callback([&runner, o] {
     runner.run = [o] {
@@ -187,6 +249,14 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       }
       EAROL_CHECK(o->laps == 0 || o->out.empty(),
                   "--out cannot be used with --laps (the streamed flight is not kept)");
+      const std::vector<std::string> modes = parse_modes(o->mode);
+      EAROL_CHECK(o->laps == 0 || modes.size() == 1, "--laps runs one --mode, got '" << o->mode << "'");
+      if (modes.size() > 1) {
+        EAROL_CHECK(o->json.find(kModePlaceholder) != std::string::npos,
+                    "--json '" << o->json << "' must contain " << kModePlaceholder << " with several modes");
+        EAROL_CHECK(o->out.empty() || o->out.find(kModePlaceholder) != std::string::npos,
+                    "--out '" << o->out << "' must contain " << kModePlaceholder << " with several modes");
+      }
       const sim::World world = sim::World::builtin(o->world);
       const sim::FlightPath path = sim::FlightPath::builtin(o->world, o->seed);
       VehicleConfig vehicle;
@@ -195,8 +265,8 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       rcfg.seed = o->seed;
       rcfg.crop_above_m = o->crop_above_m;
       rcfg.max_duration_s = o->duration_s;
-      const auto make_config = [&](const VehicleConfig& v) {
-        lio::Config config = lio_config_for_mode(v, o->mode);
+      const auto make_config = [&](const VehicleConfig& v, const std::string& mode) {
+        lio::Config config = lio_config_for_mode(v, mode);
         if (!o->config.empty()) {
           io::LioRunConfig rc;
           rc.lio = config;
@@ -206,94 +276,98 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         return config;
       };
       // What every result carries: the run's identity and the trajectory accuracy.
-      const auto describe_run = [&](nlohmann::json& j, const io::EvalResult& ev) {
+      const auto describe_run = [&](nlohmann::json& j, const io::EvalResult& ev, const std::string& mode) {
         j["world"] = o->world;
         j["mount"] = o->mount;
-        j["mode"] = o->mode;
+        j["mode"] = mode;
         j["seed"] = o->seed;
         j["disabled"] = o->disable;
         j.update(eval_json(ev));
       };
       if (o->laps > 0) {
-        lio::Odometry odom(make_config(vehicle));
+        lio::Odometry odom(make_config(vehicle, modes.front()));
         lio::RunRecorder rec;
         rec.attach(odom);
         nlohmann::json j;
         const io::EvalResult ev =
             run_laps(world, path, o->laps, vehicle, rcfg, odom, rec, o->rss_every_s, j);
-        describe_run(j, ev);
-        write_json(o->json, j);
+        describe_run(j, ev, modes.front());
+        write_json(with_mode(o->json, modes.front()), j);
         const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
         std::printf("%s %s %s seed %llu, %d laps (%.0f s): ate_rmse %.3f m, z_drift_max %.3f m, "
                     "rss first/last lap end %.1f/%.1f MB, peak %.1f MB\n",
-                    o->world.c_str(), o->mount.c_str(), o->mode.c_str(),
+                    o->world.c_str(), o->mount.c_str(), modes.front().c_str(),
                     static_cast<unsigned long long>(o->seed), o->laps,
                     j["sim_duration_s"].get<double>(), ev.ate_rmse_m, ev.z_drift_max_m,
                     num(j["rss_mb_first_lap_end"]), num(j["rss_mb_last_lap_end"]),
                     j["peak_rss_mb"].get<double>());
         return kExitOk;
       }
+      // One recording, the odometry once per mode over it (the same data for every mode).
+      const double record_wall0 = wall_clock_s(), record_cpu0 = process_cpu_s();
       Progress rec_progress("record");
       rcfg.progress = [&](double f) { rec_progress.update(f); };
       const sim::Recording recording = sim::record_flight(world, path, vehicle, rcfg);
       rec_progress.done(std::to_string(recording.scans.size()) + " scans");
-
-      lio::Odometry odom(make_config(recording.vehicle));
-      lio::RunRecorder rec;
-      rec.attach(odom);
-      // A driver publishes a scan after its last point: interleave by scan end time.
-      Progress progress("lio");
-      std::size_t next_scan = 0;
-      const std::size_t n_imu = recording.imu.size();
-      for (std::size_t i = 0; i < n_imu; ++i) {
-        const ImuSample& s = recording.imu[i];
-        while (next_scan < recording.scans.size() &&
-               recording.scans[next_scan].end_stamp_s() <= s.stamp_s) {
-          odom.push_scan(recording.scans[next_scan++]);
-        }
-        odom.push_imu(s);
-        if (i % 200 == 0) progress.update(static_cast<double>(i) / n_imu);
-      }
-      progress.done(std::to_string(odom.stats().scans_processed) + " scans");
-
-      const std::vector<io::TumPose> est = tum_poses(rec);
-      std::vector<io::TumPose> ref;
-      for (const sim::GroundTruthPose& g : recording.ground_truth) ref.push_back({g.stamp_s, g.T_world_body});
-      EAROL_CHECK(est.size() >= 2, "the odometry produced " << est.size()
-                                                            << " poses: nothing to evaluate");
-      const io::EvalResult ev = io::evaluate_trajectory(est, ref);
-
-      nlohmann::json j = lio_stats_json(odom, rec);
-      describe_run(j, ev);
+      const double record_wall_s = wall_clock_s() - record_wall0;
+      const double record_cpu_s = process_cpu_s() - record_cpu0;
       double points = 0.0;
       for (const LidarScan& s : recording.scans) points += static_cast<double>(s.points.size());
-      j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();
+      std::vector<io::TumPose> ref;
+      ref.reserve(recording.ground_truth.size());
+      for (const sim::GroundTruthPose& g : recording.ground_truth) ref.push_back({g.stamp_s, g.T_world_body});
 
-      if (!o->out.empty()) {
-        std::filesystem::create_directories(o->out);
-        write_lio_outputs(o->out, odom, rec);
-        io::write_tum(o->out + "/ground_truth.tum", ref);
-        if (io::bag_support_available()) {
-          io::BagWriter bag(o->out + "/recording.bag");
-          std::size_t k = 0;
-          for (const ImuSample& s : recording.imu) {
-            while (k < recording.scans.size() && recording.scans[k].stamp_s <= s.stamp_s) {
-              bag.write_livox("/livox/lidar", recording.scans[k++]);
-            }
-            bag.write_imu("/livox/imu", s, recording.vehicle.imu.acc_in_g);
+      for (const std::string& mode : modes) {
+        const double lio_wall0 = wall_clock_s(), lio_cpu0 = process_cpu_s();
+        lio::Odometry odom(make_config(recording.vehicle, mode));
+        lio::RunRecorder rec;
+        rec.attach(odom);
+        // A driver publishes a scan after its last point: interleave by scan end time.
+        Progress progress("lio " + mode);
+        std::size_t next_scan = 0;
+        const std::size_t n_imu = recording.imu.size();
+        for (std::size_t i = 0; i < n_imu; ++i) {
+          const ImuSample& s = recording.imu[i];
+          while (next_scan < recording.scans.size() &&
+                 recording.scans[next_scan].end_stamp_s() <= s.stamp_s) {
+            odom.push_scan(recording.scans[next_scan++]);
           }
-          for (const sim::GroundTruthPose& g : recording.ground_truth) {
-            bag.write_pose("/ground_truth", g.stamp_s, g.T_world_body);
-          }
-          bag.close();
+          odom.push_imu(s);
+          if (i % 200 == 0) progress.update(static_cast<double>(i) / n_imu);
         }
+        progress.done(std::to_string(odom.stats().scans_processed) + " scans");
+
+        const std::vector<io::TumPose> est = tum_poses(rec);
+        EAROL_CHECK(est.size() >= 2, "the odometry (" << mode << ") produced " << est.size()
+                                                      << " poses: nothing to evaluate");
+        const io::EvalResult ev = io::evaluate_trajectory(est, ref);
+
+        nlohmann::json j = lio_stats_json(odom, rec);
+        describe_run(j, ev, mode);
+        j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();
+        j["modes_on_recording"] = modes;
+        j["record_wall_s"] = record_wall_s;
+        j["record_cpu_s"] = record_cpu_s;
+        j["lio_wall_s"] = wall_clock_s() - lio_wall0;
+        j["lio_cpu_s"] = process_cpu_s() - lio_cpu0;
+
+        const std::string out_dir = with_mode(o->out, mode);
+        if (!out_dir.empty()) {
+          std::filesystem::create_directories(out_dir);
+          write_lio_outputs(out_dir, odom, rec);
+          io::write_tum(out_dir + "/ground_truth.tum", ref);
+          if (!o->no_bag && io::bag_support_available()) write_bag(out_dir + "/recording.bag", recording);
+        }
+        const std::string json_path = with_mode(o->json, mode);
+        const std::filesystem::path json_dir = std::filesystem::path(json_path).parent_path();
+        if (!json_dir.empty()) std::filesystem::create_directories(json_dir);
+        write_json(json_path, j);
+        std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, rpe %.2f %%, "
+                    "%.2f ms/scan median, %d degenerate scans\n",
+                    o->world.c_str(), o->mount.c_str(), mode.c_str(),
+                    static_cast<unsigned long long>(o->seed), ev.ate_rmse_m, ev.z_drift_max_m,
+                    ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
       }
-      write_json(o->json, j);
-      std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, rpe %.2f %%, "
-                  "%.2f ms/scan median, %d degenerate scans\n",
-                  o->world.c_str(), o->mount.c_str(), o->mode.c_str(),
-                  static_cast<unsigned long long>(o->seed), ev.ate_rmse_m, ev.z_drift_max_m,
-                  ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
       return kExitOk;
     };
   });

@@ -10,9 +10,11 @@
 //      perception-aware yaw (α = 0.3, β = 0.6, γ = 0.1, yaw::Config's defaults) and with the
 //      differential yaw, same seed and route.
 //
-// Every run is a child process of this executable (`--jobs` of them at a time): each is a
-// function of its seed alone (the flight stack's NMPC runs a fixed iteration count), so the
-// report is deterministic for given seeds whatever the order in which the runs finish.
+// Every run is a child process of this executable (`--jobs` of them at a time, longest
+// first): each is a function of its seed alone (the flight stack's NMPC runs a fixed iteration
+// count), so results.json is the same for given seeds whatever the load, --jobs or the order in
+// which the runs finish; wall and CPU times go to DIR/timing.json. The four localization
+// cells of a seed are two runs (one recording per mount, both odometry modes over it).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -21,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -30,12 +33,21 @@
 #include <thread>
 #include <vector>
 
+#include <errno.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
 
 #include "app_common.hpp"
 #include "earol/core/error.hpp"
 #include "earol/io/pcd.hpp"
 #include "earol/sim/world.hpp"
+
+extern char** environ;  // posix_spawn's environment: this process's
 
 namespace earol::app {
 
@@ -84,44 +96,97 @@ std::string quote(const std::string& s) { return "'" + s + "'"; }
 /// One child run: its folder and arguments (the executable is this one).
 struct Job {
   std::string name;
-  std::string dir;
+  std::string kind;     ///< outdoor | track | localization (the timing breakdown's rows)
+  std::string dir;      ///< log.txt and the `done` marker
   std::string command;  ///< arguments after the executable
+  double cost = 0.0;    ///< expected CPU time [s], for the longest-first order
+  /// Work of this process on the run's outputs (e.g. the map accuracy), done by the worker
+  /// that ran it, right after it, so that it overlaps the other workers' runs.
+  std::function<void()> after;
   int exit_code = -1;
   double wall_s = 0.0;
+  double cpu_s = 0.0;  ///< user + system time of the child [s]
+  double max_rss_mb = 0.0;
   bool reused = false;
 };
 
-/// Runs the jobs, `jobs` at a time, each as `command > dir/log.txt 2>&1`. A job whose folder
-/// holds a `done` file with the same command is reused when `reuse` is set.
+/// Runs `command` as /bin/sh -c with stdout and stderr into `log`; fills exit code, wall and
+/// CPU time (wait4's resource usage of the child) of the job.
+void spawn_and_wait(Job& job, const std::string& exe) {
+  const std::string shell_command = "exec " + quote(exe) + " " + job.command;
+  const std::string log = job.dir + "/log.txt";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> argv = {const_cast<char*>("sh"), const_cast<char*>("-c"),
+                             const_cast<char*>(shell_command.c_str()), nullptr};
+  const auto t0 = std::chrono::steady_clock::now();
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, "/bin/sh", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  job.exit_code = -1;
+  if (spawned == 0) {
+    int status = 0;
+    rusage usage{};
+    pid_t waited = -1;
+    do {
+      waited = wait4(pid, &status, 0, &usage);
+    } while (waited == -1 && errno == EINTR);
+    if (waited == pid) {
+      job.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      auto seconds = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+      job.cpu_s = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+      job.max_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+    }
+  }
+  job.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Runs the jobs, `jobs` at a time, longest expected first (so that the workers finish
+/// together), each as `command > dir/log.txt 2>&1`. A job whose folder holds a `done` file with
+/// the same command is reused when `reuse` is set. Each job's `after` runs once it is done.
 void run_jobs(std::vector<Job>& all, const std::string& exe, int jobs, bool reuse) {
+  std::vector<std::size_t> order(all.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all[a].cost > all[b].cost; });
   std::atomic<std::size_t> next{0};
   std::atomic<int> finished{0};
   std::mutex print_mutex;
+  std::vector<std::string> after_errors;
   Progress progress("bench paper: " + std::to_string(all.size()) + " runs");
   auto worker = [&] {
-    for (std::size_t i = next++; i < all.size(); i = next++) {
-      Job& job = all[i];
+    for (std::size_t k = next++; k < order.size(); k = next++) {
+      Job& job = all[order[k]];
       fs::create_directories(job.dir);
       const std::string done = job.dir + "/done";
       if (reuse && fs::exists(done)) {
+        // done: command, wall [s], CPU [s], exit code, max RSS [MB] of the original run.
         std::ifstream f(done);
         std::string line;
         std::getline(f, line);
         if (line == job.command) {
-          job.exit_code = 0;
           job.reused = true;
-          f >> job.wall_s;  // the original run's wall time, when recorded
+          job.exit_code = 0;
+          f >> job.wall_s >> job.cpu_s >> job.exit_code >> job.max_rss_mb;
         }
       }
       if (!job.reused) {
         fs::remove(done);
-        const auto t0 = std::chrono::steady_clock::now();
-        const int status =
-            std::system((quote(exe) + " " + job.command + " > " + quote(job.dir + "/log.txt") + " 2>&1").c_str());
-        job.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        job.exit_code = status == -1 ? -1 : WEXITSTATUS(status);
+        spawn_and_wait(job, exe);
         // 0: success, 1: the run completed but e.g. the mission failed — both are results.
-        if (job.exit_code == 0 || job.exit_code == 1) std::ofstream(done) << job.command << "\n" << job.wall_s << "\n";
+        if (job.exit_code == 0 || job.exit_code == 1) {
+          std::ofstream(done) << job.command << "\n" << job.wall_s << "\n" << job.cpu_s << "\n"
+                              << job.exit_code << "\n" << job.max_rss_mb << "\n";
+        }
+      }
+      if (job.after && (job.exit_code == 0 || job.exit_code == 1)) {
+        try {
+          job.after();
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(print_mutex);
+          after_errors.push_back(job.name + ": " + e.what());
+        }
       }
       const int n = ++finished;
       std::lock_guard<std::mutex> lock(print_mutex);
@@ -132,6 +197,15 @@ void run_jobs(std::vector<Job>& all, const std::string& exe, int jobs, bool reus
   for (int k = 0; k < std::max(1, jobs); ++k) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
   progress.done();
+  EAROL_CHECK(after_errors.empty(), "reading the runs' outputs failed: " << after_errors.front());
+}
+
+/// The 1-minute load average of the machine (/proc/loadavg; NaN when unknown).
+double load_average_1min() {
+  std::ifstream f("/proc/loadavg");
+  double load = std::numeric_limits<double>::quiet_NaN();
+  f >> load;
+  return load;
 }
 
 nlohmann::json read_json(const std::string& path) {
@@ -203,34 +277,98 @@ double reduction_pct(double ours, double baseline) {
 
 /// Map accuracy: distances of the exported map points to the true surfaces of the world.
 struct MapAccuracy {
+  /// Median |signed distance| of the map points to the world's static surfaces (ground,
+  /// primitives): what a map of the site should hold. Points left by the moving target count
+  /// with their distance to the static surfaces, i.e. as map errors.
   double median_m = std::numeric_limits<double>::quiet_NaN();
   double p90_m = std::numeric_limits<double>::quiet_NaN();
   double within_5cm_pct = std::numeric_limits<double>::quiet_NaN();
   /// The same median over the points more than 0.3 m above the ground (walls, trees, ...):
   /// the flat ground is most of the map and the easiest surface.
   double median_above_ground_m = std::numeric_limits<double>::quiet_NaN();
+  /// Points farther than 5 cm from every static surface but within 5 cm of a moving object
+  /// at some time of the flight: the moving target's trail in the map [%].
+  double moving_target_pct = std::numeric_limits<double>::quiet_NaN();
+  /// The median with the moving objects' surfaces over the whole flight counted as true
+  /// surfaces too (min over static and swept distances): what the trail changes.
+  double median_incl_moving_m = std::numeric_limits<double>::quiet_NaN();
   std::size_t points = 0;
 };
 
-MapAccuracy map_accuracy(const sim::World& world, const std::string& pcd) {
+/// The static part of `world`: its ground and primitives, without the moving objects.
+sim::World static_part(const sim::World& world) {
+  EAROL_CHECK(world.voxel_count() == 0, "map accuracy: point-cloud worlds are not supported");
+  sim::World s;
+  s.info() = world.info();
+  s.set_ground(world.ground());
+  s.add(world.shapes());
+  return s;
+}
+
+/// The moving objects of `world` placed every dt_s over [0, duration_s], with a bounding
+/// radius each (|p − centre| − radius ≤ the shape's distance at p).
+struct SweptShapes {
+  std::vector<sim::Shape> shapes;
+  std::vector<double> radius_m;
+  Eigen::AlignedBox3d bounds;  ///< of all placed shapes' bounding spheres
+  double lower_bound(const Eigen::Vector3d& p) const { return bounds.exteriorDistance(p); }
+};
+
+SweptShapes sweep_dynamics(const sim::World& world, double duration_s, double dt_s) {
+  SweptShapes sw;
+  for (std::size_t k = 0; k < world.dynamic_count(); ++k) {
+    for (double t = 0.0; t <= duration_s + 1e-9; t += dt_s) {
+      sim::Shape shape = world.dynamic_shape_at(k, t);
+      const double r = shape.dims.norm();  // ≥ the farthest surface point from the frame origin
+      const Eigen::Vector3d c = shape.T_world_shape.translation();
+      sw.bounds.extend(Eigen::AlignedBox3d(c - Eigen::Vector3d::Constant(r), c + Eigen::Vector3d::Constant(r)));
+      sw.shapes.push_back(shape);
+      sw.radius_m.push_back(r);
+    }
+  }
+  return sw;
+}
+
+/// Distance of p to the nearest swept shape, exact when below `cap` (else ≥ cap).
+double swept_distance(const SweptShapes& sw, const Eigen::Vector3d& p, double cap) {
+  double best = cap;
+  if (sw.shapes.empty() || sw.lower_bound(p) >= best) return best;
+  for (std::size_t i = 0; i < sw.shapes.size(); ++i) {
+    if ((p - sw.shapes[i].T_world_shape.translation()).norm() - sw.radius_m[i] >= best) continue;
+    best = std::min(best, std::abs(sim::shape_distance(sw.shapes[i], p)));
+  }
+  return best;
+}
+
+MapAccuracy map_accuracy(const sim::World& world, const std::string& pcd, double flight_duration_s) {
   MapAccuracy a;
   if (!fs::exists(pcd)) return a;
+  const sim::World fixed = static_part(world);
+  // The target moves at about 1 m/s: 0.02 s steps place it every 2 cm along its route.
+  const SweptShapes swept = sweep_dynamics(world, std::max(0.0, flight_duration_s), 0.02);
   const std::vector<Eigen::Vector3f> points = io::read_pcd_points(pcd);
-  std::vector<double> d;
+  std::vector<double> d, d_above, d_incl;
   d.reserve(points.size());
-  std::vector<double> d_above;
+  d_incl.reserve(points.size());
+  std::size_t on_target = 0;
   for (const Eigen::Vector3f& p : points) {
     const Eigen::Vector3d q = p.cast<double>();
-    d.push_back(std::abs(world.distance(q, 0.0)));
-    if (q.z() - world.ground().height_at(q.x(), q.y()) > 0.3) d_above.push_back(d.back());
+    const double ds = std::abs(fixed.distance(q));
+    d.push_back(ds);
+    const double dm = swept_distance(swept, q, ds);
+    d_incl.push_back(std::min(ds, dm));
+    if (ds > 0.05 && dm <= 0.05) ++on_target;
+    if (q.z() - world.ground().height_at(q.x(), q.y()) > 0.3) d_above.push_back(ds);
   }
   if (!d_above.empty()) a.median_above_ground_m = median(d_above);
   a.points = d.size();
   if (d.empty()) return a;
   a.median_m = median(d);
+  a.median_incl_moving_m = median(d_incl);
   a.p90_m = percentile(d, 0.9);
   a.within_5cm_pct = 100.0 * static_cast<double>(std::count_if(d.begin(), d.end(), [](double x) { return x <= 0.05; })) /
                      static_cast<double>(d.size());
+  a.moving_target_pct = 100.0 * static_cast<double>(on_target) / static_cast<double>(d.size());
   return a;
 }
 
@@ -281,63 +419,88 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       fs::create_directories(out + "/figures");
 
       // --- The runs ---
+      // Expected CPU time per run [s] (measured on the 2-core VM, seeds 1-2): only the order.
+      constexpr double kCostOutdoor = 60.0, kCostTrack = 15.0, kCostLocalization = 12.0;
+      const double load_at_start = load_average_1min();
       std::vector<Job> jobs;
       const std::vector<std::string> mounts = {"tilted", "upright"}, modes = {"earol", "baseline"};
       const std::vector<std::string> yaws = {"perception", "differential"};
+      const std::size_t n_seeds = seeds.size();
       auto loc_name = [](const std::string& m, const std::string& o2, std::uint64_t s) {
         return "loc_" + m + "_" + o2 + "_s" + std::to_string(s);
       };
       auto track_name = [](const std::string& y, std::uint64_t s) { return "track_" + y + "_s" + std::to_string(s); };
       auto outdoor_name = [](std::uint64_t s) { return "outdoor_s" + std::to_string(s); };
-      // Long runs first, so that the pool's tail is short.
-      for (std::uint64_t s : seeds) {
+      auto json_or_empty = [](const std::string& path) {
+        return fs::exists(path) ? read_json(path) : nlohmann::json::object();
+      };
+      // Map accuracy of each outdoor run, computed by the worker that ran it.
+      const sim::World outdoor_world = sim::World::builtin("outdoor");
+      std::vector<MapAccuracy> map_acc(n_seeds);
+      for (std::size_t i = 0; i < n_seeds; ++i) {
+        const std::uint64_t s = seeds[i];
         Job j;
         j.name = outdoor_name(s);
+        j.kind = "outdoor";
+        j.cost = kCostOutdoor;
         j.dir = out + "/runs/" + j.name;
         j.command = "sim --world outdoor --mission explore --seed " + std::to_string(s) +
                     " --out " + quote(j.dir) + " --no-plots" + (o->quick ? " --max-time 15" : "");
+        const std::string dir = j.dir;
+        const bool first = i == 0;
+        j.after = [&outdoor_world, &map_acc, &json_or_empty, &out, dir, i, first] {
+          const nlohmann::json summary = json_or_empty(dir + "/summary.json");
+          map_acc[i] = map_accuracy(outdoor_world, dir + "/map.pcd", number_or_nan(summary, "sim_time_s"));
+          if (first) write_xyz_csv(dir + "/map.pcd", out + "/figures/outdoor_map.csv", 200000);
+        };
         jobs.push_back(j);
       }
       for (std::uint64_t s : seeds) {
         for (const std::string& y : yaws) {
           Job j;
           j.name = track_name(y, s);
+          j.kind = "track";
+          j.cost = kCostTrack;
           j.dir = out + "/runs/" + j.name;
           j.command = "sim --world maze --mission track --yaw " + y + " --seed " + std::to_string(s) +
                       " --out " + quote(j.dir) + " --no-plots" + (o->quick ? " --max-time 15" : "");
           jobs.push_back(j);
         }
       }
+      // One recording per (mount, seed), both odometry modes over it: the same data for EAROL
+      // and the baseline (as the separate runs of a seed recorded, bit for bit), recorded once.
       for (std::uint64_t s : seeds) {
         for (const std::string& m : mounts) {
-          for (const std::string& md : modes) {
-            Job j;
-            j.name = loc_name(m, md, s);
-            j.dir = out + "/runs/" + j.name;
-            // Maps and trajectories of the first seed's tilted-earol and upright-baseline runs
-            // for the paper's Fig. 3(d)/(e).
-            const bool keep_map = s == seeds.front() && ((m == "tilted" && md == "earol") || (m == "upright" && md == "baseline"));
-            j.command = "bench localization --world maze --crop-above-m 1.5 --mount " + m + " --mode " + md +
-                        " --seed " + std::to_string(s) + " --json " + quote(j.dir + "/result.json") +
-                        (keep_map ? " --out " + quote(j.dir) : "") + (o->quick ? " --duration-s 12" : "");
-            jobs.push_back(j);
+          Job j;
+          j.name = "loc_" + m + "_s" + std::to_string(s);
+          j.kind = "localization";
+          j.cost = kCostLocalization;
+          j.dir = out + "/runs/" + j.name;
+          const std::string mode_dir = out + "/runs/" + loc_name(m, "{mode}", s);
+          // Maps and trajectories of the first seed for the paper's Fig. 3(d)/(e).
+          const bool keep_map = s == seeds.front();
+          j.command = "bench localization --world maze --crop-above-m 1.5 --mount " + m + " --mode earol,baseline" +
+                      " --seed " + std::to_string(s) + " --json " + quote(mode_dir + "/result.json") +
+                      (keep_map ? " --out " + quote(mode_dir) + " --no-bag" : "") + (o->quick ? " --duration-s 12" : "");
+          if (keep_map) {
+            const std::string key = m == "tilted" ? "tilted_earol" : "upright_baseline";
+            const std::string dir = out + "/runs/" + loc_name(m, m == "tilted" ? "earol" : "baseline", s);
+            j.after = [&out, key, dir] { write_xyz_csv(dir + "/map.pcd", out + "/figures/loc_map_" + key + ".csv", 200000); };
           }
+          jobs.push_back(j);
         }
       }
       run_jobs(jobs, exe, o->jobs, o->reuse);
+      const double runs_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       std::vector<std::string> failed_runs;
       for (const Job& j : jobs) {
         if (j.exit_code != 0 && j.exit_code != 1) failed_runs.push_back(j.name + " (exit " + std::to_string(j.exit_code) + ")");
-        // The bag is the recording's byproduct; the report needs only the map and trajectories.
-        if (fs::exists(j.dir + "/recording.bag")) fs::remove(j.dir + "/recording.bag");
       }
-      auto json_or_empty = [](const std::string& path) {
-        return fs::exists(path) ? read_json(path) : nlohmann::json::object();
-      };
 
       // --- 1. Indoor localization ---
       nlohmann::json loc = nlohmann::json::object();
       std::map<std::string, Stat> loc_ate, loc_z;
+      double loc_record_cpu_s = 0.0, loc_lio_cpu_s = 0.0;
       for (const std::string& m : mounts) {
         for (const std::string& md : modes) {
           std::vector<double> ate, z;
@@ -345,6 +508,9 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
             const nlohmann::json r = json_or_empty(out + "/runs/" + loc_name(m, md, s) + "/result.json");
             ate.push_back(number_or_nan(r, "ate_rmse_m"));
             z.push_back(number_or_nan(r, "z_drift_max_m"));
+            const double rec_cpu = number_or_nan(r, "record_cpu_s"), lio_cpu = number_or_nan(r, "lio_cpu_s");
+            if (md == modes.front() && std::isfinite(rec_cpu)) loc_record_cpu_s += rec_cpu;
+            if (std::isfinite(lio_cpu)) loc_lio_cpu_s += lio_cpu;
           }
           const std::string key = m + "_" + md;
           loc_ate[key] = stat_of(ate);
@@ -354,15 +520,17 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       }
 
       // --- 2. Outdoor mapping ---
-      const sim::World outdoor_world = sim::World::builtin("outdoor");
-      std::vector<double> map_median, map_above, map_p90, map_within, od_ate, od_z, od_success, od_collisions, od_rtf;
-      for (std::uint64_t s : seeds) {
-        const std::string dir = out + "/runs/" + outdoor_name(s);
-        const MapAccuracy a = map_accuracy(outdoor_world, dir + "/map.pcd");
+      std::vector<double> map_median, map_above, map_p90, map_within, map_moving, map_incl, od_ate, od_z,
+          od_success, od_collisions, od_rtf;
+      for (std::size_t i = 0; i < n_seeds; ++i) {
+        const std::string dir = out + "/runs/" + outdoor_name(seeds[i]);
+        const MapAccuracy& a = map_acc[i];
         map_median.push_back(a.median_m);
         map_above.push_back(a.median_above_ground_m);
         map_p90.push_back(a.p90_m);
         map_within.push_back(a.within_5cm_pct);
+        map_moving.push_back(a.moving_target_pct);
+        map_incl.push_back(a.median_incl_moving_m);
         const nlohmann::json r = json_or_empty(dir + "/summary.json");
         od_ate.push_back(number_or_nan(r, "ate_rmse_m"));
         od_z.push_back(number_or_nan(r, "z_drift_max_m"));
@@ -370,22 +538,17 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
         od_success.push_back(r.contains("success") ? (r["success"].get<bool>() ? 1.0 : 0.0) : std::nan(""));
         od_collisions.push_back(number_or_nan(r, "collisions"));
       }
-      write_xyz_csv(out + "/runs/" + outdoor_name(seeds.front()) + "/map.pcd", out + "/figures/outdoor_map.csv", 200000);
       const Stat map_err = stat_of(map_median);
       nlohmann::json outdoor = {{"map_error_median_m", stat_json(map_err)},
                                 {"map_error_p90_m", stat_json(stat_of(map_p90))},
                                 {"map_error_median_above_ground_m", stat_json(stat_of(map_above))},
                                 {"map_points_within_5cm_pct", stat_json(stat_of(map_within))},
+                                {"map_points_moving_target_pct", stat_json(stat_of(map_moving))},
+                                {"map_error_median_incl_moving_target_m", stat_json(stat_of(map_incl))},
                                 {"ate_rmse_m", stat_json(stat_of(od_ate))},
                                 {"z_drift_max_m", stat_json(stat_of(od_z))},
                                 {"success", stat_json(stat_of(od_success))},
-                                {"collisions", stat_json(stat_of(od_collisions))},
-                                {"realtime_factor", stat_json(stat_of(od_rtf))}};
-      for (const std::string& key : {std::string("tilted_earol"), std::string("upright_baseline")}) {
-        const std::string dir = out + "/runs/" + (key == "tilted_earol" ? loc_name("tilted", "earol", seeds.front())
-                                                                        : loc_name("upright", "baseline", seeds.front()));
-        write_xyz_csv(dir + "/map.pcd", out + "/figures/loc_map_" + key + ".csv", 200000);
-      }
+                                {"collisions", stat_json(stat_of(od_collisions))}};
 
       // --- 3. Dynamic target tracking ---
       std::map<std::string, std::vector<double>> tr;
@@ -450,22 +613,61 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
           {"tracking_max_reduction_pct", "per seed 100(1 - max angle_perception / max angle_differential); mean over seeds"},
           {"entropy_improvement_pct", "per seed relative reduction of the final global map entropy (fixed 0.2 m global grid, no attenuation, unknown = 1 bit) vs differential yaw; mean over seeds. The reduction of the run-mean entropy is items.tracking.entropy_improvement_mean_pct"},
           {"z_drift_max_m", "max |z_est - z_true| after SE(3)-free alignment of io::evaluate_trajectory; roofless maze, returns above 1.5 m removed"},
-          {"outdoor_map_error_median_m", "median |signed distance| of the exported LIO map points to the simulator world's true surfaces (ground included); mean over seeds"}};
+          {"outdoor_map_error_median_m", "median |signed distance| of the exported LIO map points to the simulator world's static true surfaces (ground and primitives, exact closed-form distances); the moving target is not a surface of the map, so points of its trail count with their distance to the static surfaces (items.outdoor.map_points_moving_target_pct, and map_error_median_incl_moving_target_m with the target's surfaces over the whole flight as true surfaces too); mean over seeds"}};
+      // Nothing here depends on the machine, its load or --jobs: the same seeds give the same
+      // file. Times are in timing.json.
       results["seeds"] = seeds;
       results["quick"] = o->quick;
-      results["jobs"] = o->jobs;
-      results["wall_time_s"] = wall_s;
       results["failed_runs"] = failed_runs;
       results["tracking_seeds_not_compared"] = incomparable_seeds;
-      double run_wall_sum = 0.0;
-      for (const Job& j : jobs) run_wall_sum += j.wall_s;
-      results["runs_wall_time_sum_s"] = run_wall_sum;
       nlohmann::json run_list = nlohmann::json::array();
-      for (const Job& j : jobs) {
-        run_list.push_back({{"name", j.name}, {"exit_code", j.exit_code}, {"wall_s", j.wall_s}, {"reused", j.reused}});
-      }
+      for (const Job& j : jobs) run_list.push_back({{"name", j.name}, {"exit_code", j.exit_code}});
       results["runs"] = run_list;
       write_json(out + "/results.json", results);
+
+      // --- timing.json: where the time went (wall and CPU per kind of run) ---
+      nlohmann::json timing;
+      double run_wall_sum = 0.0, run_cpu_sum = 0.0;
+      {
+        std::map<std::string, std::vector<const Job*>> by_kind;
+        for (const Job& j : jobs) by_kind[j.kind].push_back(&j);
+        nlohmann::json kinds = nlohmann::json::object();
+        for (const auto& [kind, list] : by_kind) {
+          double wall = 0.0, cpu = 0.0, wall_max = 0.0, rss_max = 0.0;
+          for (const Job* j : list) {
+            wall += j->wall_s;
+            cpu += j->cpu_s;
+            wall_max = std::max(wall_max, j->wall_s);
+            rss_max = std::max(rss_max, j->max_rss_mb);
+          }
+          run_wall_sum += wall;
+          run_cpu_sum += cpu;
+          kinds[kind] = {{"runs", list.size()}, {"wall_s_sum", wall}, {"cpu_s_sum", cpu},
+                         {"cpu_s_mean", cpu / static_cast<double>(list.size())}, {"wall_s_max", wall_max},
+                         {"max_rss_mb", rss_max}};
+        }
+        kinds["localization"]["record_cpu_s_sum"] = loc_record_cpu_s;
+        kinds["localization"]["lio_cpu_s_sum"] = loc_lio_cpu_s;
+        timing["by_kind"] = kinds;
+        nlohmann::json runs = nlohmann::json::array();
+        for (const Job& j : jobs) {
+          runs.push_back({{"name", j.name}, {"kind", j.kind}, {"wall_s", j.wall_s}, {"cpu_s", j.cpu_s},
+                          {"max_rss_mb", j.max_rss_mb}, {"reused", j.reused}});
+        }
+        timing["runs"] = runs;
+      }
+      timing["jobs"] = o->jobs;
+      timing["hardware_threads"] = std::thread::hardware_concurrency();
+      timing["load_average_1min_start"] = finite_or_null(load_at_start);
+      timing["load_average_1min_after_runs"] = finite_or_null(load_average_1min());
+      timing["runs_wall_s"] = runs_wall_s;
+      timing["aggregation_wall_s"] = wall_s - runs_wall_s;
+      timing["runs_wall_s_sum"] = run_wall_sum;
+      timing["runs_cpu_s_sum"] = run_cpu_sum;
+      timing["outdoor_realtime_factor"] = stat_json(stat_of(od_rtf));
+      timing["reused_runs_keep_their_original_times"] = o->reuse;
+      timing["wall_time_s"] = wall_s;
+      write_json(out + "/timing.json", timing);
 
       // --- report.md ---
       std::ostringstream md;
@@ -498,25 +700,28 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       const Stat& mdf = ts["tracking_max_deg_differential"];
       md << "## Headline comparisons\n\n| figure | simulation | paper | verdict |\n|---|---|---|---|\n";
       md << "| tracking error reduction, cumulative (Σ angle off FOV centre) | " << pm(cr, 1) << " % | 81 % | "
-         << verdict(std::isfinite(cr.mean) && cr.mean >= 60.0) << " |\n";
-      md << "| tracking error reduction, maximum | " << pm(mr, 1) << " % | 73 % | " << verdict(std::isfinite(mr.mean) && mr.mean >= 50.0) << " |\n";
+         << verdict(std::isfinite(cr.mean) && cr.mean >= 60.0) << " (≥ 60 %) |\n";
+      md << "| tracking error reduction, maximum | " << pm(mr, 1) << " % | 73 % | "
+         << verdict(std::isfinite(mr.mean) && mr.mean >= 50.0) << " (≥ 50 %) |\n";
       md << "| perception improvement, final global entropy | " << pm(er, 2) << " % | 22 % | "
-         << verdict(std::isfinite(er.mean) && er.mean >= 11.0) << " |\n";
+         << verdict(std::isfinite(er.mean) && er.mean >= 11.0) << " (≥ 11 %) |\n";
       md << "| perception improvement, run-mean global entropy | " << pm(ts["entropy_improvement_mean_pct"], 2)
-         << " % | 22 % | " << verdict(std::isfinite(ts["entropy_improvement_mean_pct"].mean) && ts["entropy_improvement_mean_pct"].mean >= 11.0) << " |\n";
+         << " % | 22 % | " << verdict(std::isfinite(ts["entropy_improvement_mean_pct"].mean) && ts["entropy_improvement_mean_pct"].mean >= 11.0)
+         << " (≥ 11 %) |\n";
       md << "| max angle off FOV centre, perception-aware yaw | " << pm(mp, 1) << "° | ≤ 32° | "
-         << verdict(std::isfinite(mp.mean) && mp.mean <= 32.0) << " |\n";
+         << verdict(std::isfinite(mp.mean) && mp.mean <= 32.0) << " (≤ 32°) |\n";
       md << "| max angle off FOV centre, differential yaw | " << pm(mdf, 1) << "° | > 120° | "
-         << verdict(std::isfinite(mdf.mean) && mdf.mean > 120.0) << " |\n";
+         << verdict(std::isfinite(mdf.mean) && mdf.mean > 120.0) << " (> 120°) |\n";
       md << "| vertical drift, tilted mount + EAROL LIO (max abs Δz) | " << pm(loc_z["tilted_earol"], 3)
          << " m | near zero | " << verdict(std::isfinite(loc_z["tilted_earol"].mean) && loc_z["tilted_earol"].mean <= 0.05) << " (≤ 0.05 m) |\n";
       md << "| vertical drift, upright mount + baseline LIO | " << pm(loc_z["upright_baseline"], 3)
          << " m | drifts (Fig. 3) | " << verdict(std::isfinite(loc_z["upright_baseline"].mean) && std::isfinite(loc_z["tilted_earol"].mean) &&
                                               loc_z["upright_baseline"].mean > loc_z["tilted_earol"].mean) << " (larger than tilted EAROL) |\n";
       md << "| outdoor map accuracy (median point-to-surface distance) | " << pm(map_err, 3) << " m | — (issue goal ≤ 0.05 m) | "
-         << verdict(std::isfinite(map_err.mean) && map_err.mean <= 0.05) << " |\n\n";
-      md << "The verdict column is a plain threshold (within ~25 % of the paper's reduction, or the paper's bound); "
-            "where it says **disagrees** the simulation does not reproduce the paper's claim.\n\n";
+         << verdict(std::isfinite(map_err.mean) && map_err.mean <= 0.05) << " (≤ 0.05 m) |\n\n";
+      md << "The verdict is the plain threshold in brackets on the mean over seeds (the paper's bound, or about "
+            "three quarters of its reduction, half for the entropy); where it says **disagrees** the simulation "
+            "does not reproduce the paper's claim.\n\n";
 
       md << "## 1. Indoor localization (roofless maze, returns above 1.5 m removed)\n\n"
             "| mount | odometry | ATE RMSE [m] | max vertical drift [m] |\n|---|---|---|---|\n";
@@ -534,10 +739,16 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       md << "| map error, 90th percentile [m] | " << pm(stat_of(map_p90), 3) << " |\n";
       md << "| map error, median over points > 0.3 m above the ground [m] | " << pm(stat_of(map_above), 3) << " |\n";
       md << "| map points within 5 cm [%] | " << pm(stat_of(map_within), 1) << " |\n";
+      md << "| map points on the moving target's trail [%] | " << pm(stat_of(map_moving), 2) << " |\n";
+      md << "| map error, median with the moving target's surfaces counted as true [m] | " << pm(stat_of(map_incl), 3) << " |\n";
       md << "| ATE RMSE [m] | " << pm(stat_of(od_ate), 3) << " |\n";
       md << "| max vertical drift [m] | " << pm(stat_of(od_z), 3) << " |\n";
       md << "| missions completed (landed, no collision) | " << pm(stat_of(od_success), 2) << " |\n";
       md << "| collisions per run | " << pm(stat_of(od_collisions), 2) << " |\n\n";
+      md << "The map error is the distance of each exported map point to the nearest static true surface of "
+            "the simulator's world (ground, containers, walls, trees, rings; closed-form, exact) — the world's "
+            "own `distance()` without its moving objects: the target vehicle is not part of the site, so the "
+            "points it leaves in the map count as errors (the trail row gives their share).\n\n";
       md << "![outdoor](figures/fig4_outdoor.png)\n\n";
 
       md << "## 3. Dynamic target tracking (maze, same route, α = 0.3, β = 0.6, γ = 0.1)\n\n"
@@ -596,15 +807,23 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       if (!(std::isfinite(map_err.mean) && map_err.mean <= 0.05)) notes.push_back("Outdoor map error " + pm(map_err, 3) + " m exceeds the 5 cm goal.");
       if (notes.empty()) notes.push_back("No headline figure disagrees beyond the thresholds above.");
       for (const std::string& n : notes) md << "- " << n << "\n";
-      md << "\nMachine: " << std::thread::hardware_concurrency() << " hardware threads; this invocation took " << f1(wall_s, 0)
-         << " s with " << o->jobs << " jobs; the runs' own wall times sum to " << f1(run_wall_sum, 0) << " s"
-         << (o->reuse ? " (reused runs keep their original times)" : "") << ".\n";
+      md << "\n## Time (timing.json; the only part of this report that depends on the machine)\n\n"
+         << std::thread::hardware_concurrency() << " hardware threads, " << o->jobs << " jobs, load average "
+         << f1(load_at_start, 1) << " at the start; " << f1(wall_s, 0) << " s wall before the figures, of which "
+         << f1(runs_wall_s, 0) << " s for the runs; the runs' own CPU times sum to " << f1(run_cpu_sum, 0)
+         << " s and their wall times to " << f1(run_wall_sum, 0) << " s"
+         << (o->reuse ? " (reused runs keep their original times)" : "") << ".\n\n| runs | count | CPU [s] | wall [s] |\n|---|---|---|---|\n";
+      for (const auto& [kind, t] : timing["by_kind"].items()) {
+        md << "| " << kind << " | " << t["runs"].get<int>() << " | " << f1(t["cpu_s_sum"].get<double>(), 0) << " | "
+           << f1(t["wall_s_sum"].get<double>(), 0) << " |\n";
+      }
       {
         std::ofstream f(out + "/report.md");
         EAROL_CHECK(f.good(), "cannot write '" << out << "/report.md'");
         f << md.str();
       }
       if (!o->no_plots) {
+        const auto plots_start = std::chrono::steady_clock::now();
         const char* src = std::getenv("EAROL_SOURCE_DIR");
         const std::string script = std::string(src ? src : EAROL_SOURCE_DIR) + "/scripts/paper_report.py";
         const std::string command = "/usr/bin/python3 " + quote(script) + " " + quote(out) + " > " +
@@ -612,6 +831,9 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
         if (std::system(command.c_str()) != 0) {
           std::fprintf(stderr, "earol bench paper: figures failed (see %s/figures/plot_log.txt)\n", out.c_str());
         }
+        timing["figures_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - plots_start).count();
+        timing["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        write_json(out + "/timing.json", timing);
       }
       std::printf("%s/results.json: tracking reduction cumulative %s %%, max %s %%; entropy %s %%; max off-centre "
                   "%s° vs %s°; z drift tilted-earol %s m, upright-baseline %s m; outdoor map error %s m (%.0f s)\n",

@@ -188,11 +188,15 @@ double off_center_rad(const Eigen::Vector3d& p_target, const Eigen::Isometry3d& 
 
 /// The global occupancy grid as the trajectory front end's search space: a horizontal band
 /// around the flight altitude (the cropped LiDAR never sees above the walls, and flying over
-/// them is not the mission), occupied cells inflated by the airframe, unknown cells free.
+/// them is not the mission), occupied cells inflated by the airframe, unknown cells free but
+/// `unknown_cost` times dearer than observed free cells: the route keeps to mapped corridors
+/// and crosses unknown space only where no mapped way is comparably short (goals in
+/// unexplored space stay reachable).
 class GlobalGridView final : public traj::OccupancyView {
  public:
-  GlobalGridView(const mapping::OccupancyGrid& grid, double z_min_m, double z_max_m, double inflation_m)
-      : grid_(grid), res_(grid.resolution()) {
+  GlobalGridView(const mapping::OccupancyGrid& grid, double z_min_m, double z_max_m, double inflation_m,
+                 double unknown_cost)
+      : grid_(grid), res_(grid.resolution()), unknown_cost_(unknown_cost) {
     const Eigen::Vector3d wmin = grid.window_min_world();
     z0_ = static_cast<int>(std::floor((z_min_m - wmin.z()) / res_));
     const int z1 = static_cast<int>(std::ceil((z_max_m - wmin.z()) / res_));
@@ -200,7 +204,16 @@ class GlobalGridView final : public traj::OccupancyView {
     dim_ = Eigen::Vector3i(grid.size_cells().x(), grid.size_cells().y(),
                            std::max(1, std::min(z1, grid.size_cells().z()) - z0_));
     origin_ = wmin + Eigen::Vector3d(0, 0, z0_ * res_);
-    r_ = static_cast<int>(std::ceil(inflation_m / res_));
+    // Cells whose centre lies within inflation_m of the cell's centre (metric, not rounded up
+    // to whole cells: at 0.2 m a ⌈r/res⌉ ball closes a 1.6 m corridor at its fixtures).
+    const int r = static_cast<int>(std::ceil(inflation_m / res_));
+    for (int dz = -r; dz <= r; ++dz)
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          if ((dx * dx + dy * dy + dz * dz) * res_ * res_ <= inflation_m * inflation_m + 1e-9) {
+            offsets_.emplace_back(dx, dy, dz);
+          }
+        }
   }
   Eigen::Vector3i dimensions() const override { return dim_; }
   double resolution_m() const override { return res_; }
@@ -208,45 +221,138 @@ class GlobalGridView final : public traj::OccupancyView {
   bool is_free(const Eigen::Vector3i& cell) const override {
     if ((cell.array() < 0).any() || (cell.array() >= dim_.array()).any()) return false;
     const Eigen::Vector3i g = grid_.window_min_index() + Eigen::Vector3i(cell.x(), cell.y(), cell.z() + z0_);
-    for (int dz = -r_; dz <= r_; ++dz)
-      for (int dy = -r_; dy <= r_; ++dy)
-        for (int dx = -r_; dx <= r_; ++dx) {
-          if (dx * dx + dy * dy + dz * dz > r_ * r_) continue;
-          if (grid_.state_at(g + Eigen::Vector3i(dx, dy, dz)) == mapping::CellState::kOccupied) return false;
-        }
+    for (const Eigen::Vector3i& d : offsets_) {
+      if (grid_.state_at(g + d) == mapping::CellState::kOccupied) return false;
+    }
     return true;
+  }
+  double traversal_cost(const Eigen::Vector3i& cell) const override {
+    const Eigen::Vector3i g = grid_.window_min_index() + Eigen::Vector3i(cell.x(), cell.y(), cell.z() + z0_);
+    return grid_.state_at(g) == mapping::CellState::kUnknown ? unknown_cost_ : 1.0;
   }
 
  private:
   const mapping::OccupancyGrid& grid_;
   double res_;
-  int z0_ = 0, r_ = 1;
+  double unknown_cost_;
+  int z0_ = 0;
+  std::vector<Eigen::Vector3i> offsets_;  // the inflation ball
   Eigen::Vector3i dim_;
   Eigen::Vector3d origin_;
 };
 
-/// The farthest point along `path` that stays inside the box [lo, hi].
-Eigen::Vector3d local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& lo,
-                                   const Eigen::Vector3d& hi) {
-  auto inside = [&](const Eigen::Vector3d& p) { return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all(); };
-  Eigen::Vector3d last = path.front();
-  for (std::size_t i = 1; i < path.size(); ++i) {
-    if (inside(path[i])) {
-      last = path[i];
-      continue;
+/// The local goal: the farthest point along `path` (from its first point) that stays inside
+/// the box [lo, hi] and up to which the path runs through space known to be free, backed off
+/// by `stop_margin_m`. The vehicle plans to come to rest there, so it never commits to space
+/// it could not stop short of and has not seen: its speed follows the free distance ahead,
+/// and a wall the sensor has not seen yet cannot be flown into (unknown space counts as free
+/// for the distance field). A cell is known free when the local grid observed it free, or
+/// when it is unknown but the sensor looks at it right now (inside the mount's FOV at the
+/// current yaw, in range) with no occupied cell in between: a ray there returned nothing, as
+/// over open ground at flight altitude, where no return carves free space. Cells within
+/// `near_m` of the start may be unknown (the sensor's blind zone around the airframe).
+struct LocalGoal {
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+  double known_free_m = 0.0;  ///< length of the observed-free prefix of the path [m]
+  bool limited_by_unknown = false;
+};
+LocalGoal local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& lo,
+                             const Eigen::Vector3d& hi, const mapping::OccupancyGrid& grid,
+                             const yaw::MountVisibility& mount, const Eigen::Vector3d& p_body_world,
+                             double yaw_rad, double near_m, double stop_margin_m) {
+  auto known_free = [&](const Eigen::Vector3d& q) {
+    const mapping::CellState state = grid.state(q);
+    if (state != mapping::CellState::kUnknown) return state == mapping::CellState::kFree;
+    if (!mount.is_visible(q - p_body_world, yaw_rad)) return false;
+    const double length = (q - p_body_world).norm();
+    const int n = static_cast<int>(std::ceil(length / (0.5 * grid.resolution())));
+    for (int k = 1; k < n; ++k) {
+      const Eigen::Vector3d r = p_body_world + (q - p_body_world) * (static_cast<double>(k) / n);
+      if (grid.state(r) == mapping::CellState::kOccupied) return false;
     }
-    // Walk the segment until it leaves the box.
+    return true;
+  };
+  // Horizontal extent only: the route's cells lie in the altitude band by construction, but
+  // its first point is the vehicle, which may be off the band.
+  auto inside = [&](const Eigen::Vector3d& p) {
+    return (p.head<2>().array() >= lo.head<2>().array()).all() && (p.head<2>().array() <= hi.head<2>().array()).all();
+  };
+  constexpr double kStepM = 0.05;
+  std::vector<Eigen::Vector3d> walked{path.front()};
+  LocalGoal out;
+  double s = 0.0;
+  bool stop = false;
+  for (std::size_t i = 1; i < path.size() && !stop; ++i) {
     const Eigen::Vector3d a = path[i - 1], b = path[i];
-    const int n = std::max(1, static_cast<int>((b - a).norm() / 0.05));
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / kStepM)));
     for (int k = 1; k <= n; ++k) {
       const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(k) / n);
-      if (!inside(q)) break;
-      last = q;
+      if (!inside(q)) {
+        stop = true;
+        break;
+      }
+      if (s > near_m && !known_free(q)) {
+        out.limited_by_unknown = true;
+        stop = true;
+        break;
+      }
+      s += (q - walked.back()).norm();
+      walked.push_back(q);
     }
-    break;
   }
-  return last;
+  out.known_free_m = s;
+  // Back off along the walked points by the stop margin (only when unknown space limited it:
+  // the box edge is not an obstacle).
+  double back = out.limited_by_unknown ? stop_margin_m : 0.0;
+  std::size_t j = walked.size() - 1;
+  while (j > 0 && back > 0.0) {
+    back -= (walked[j] - walked[j - 1]).norm();
+    --j;
+  }
+  out.p_world = walked[j];
+  return out;
 }
+
+/// The reaction to an IMU outage (the odometry's state stops advancing): the flight
+/// controller's own rate loop still tracks commanded body rates, but the position loop is
+/// blind. Dead reckoning from the last estimate: the attitude is predicted by integrating the
+/// commanded rates (which the rate loop follows), the rates level the vehicle, and the thrust
+/// carries the weight at the predicted tilt while braking the last known vertical velocity.
+/// Holding the last command instead keeps a manoeuvre's thrust and tilt, and the vehicle sinks
+/// or climbs for the length of the outage.
+class DeadReckoningHover {
+ public:
+  void start(const Eigen::Matrix3d& R_world_body, const Eigen::Vector3d& v_world) {
+    R_pred_ = R_world_body;
+    vz_pred_mps_ = v_world.z();
+  }
+  ControlCommand command(double t_s, double dt_s, const PlatformParams& platform) {
+    // Level: rotate body z onto world up about their common normal, at most kMaxRate.
+    const Eigen::Vector3d up_body = R_pred_.transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(up_body);
+    const double tilt = std::atan2(axis.norm(), up_body.z());
+    Eigen::Vector3d rate = Eigen::Vector3d::Zero();
+    if (axis.norm() > 1e-9) rate = std::min(kLevelGain * tilt, kMaxRateRads) * axis.normalized();
+    // Vertical: brake the predicted vertical speed with time constant kBrakeS.
+    const double az = -vz_pred_mps_ / kBrakeS;
+    const double cos_tilt = std::max(std::cos(tilt), 0.5);
+    ControlCommand c;
+    c.stamp_s = t_s;
+    c.thrust_n = std::clamp(platform.mass_kg * (kGravity + az) / cos_tilt, 0.0, platform.max_thrust_n);
+    c.body_rate_rads = rate;
+    // Predict what this command does over one control period.
+    R_pred_ = R_pred_ * so3::exp(rate * dt_s);
+    vz_pred_mps_ += (c.thrust_n * cos_tilt / platform.mass_kg - kGravity) * dt_s;
+    return c;
+  }
+
+ private:
+  static constexpr double kLevelGain = 3.0;    // [1/s]
+  static constexpr double kMaxRateRads = 1.0;  // [rad/s]
+  static constexpr double kBrakeS = 0.4;       // [s]
+  Eigen::Matrix3d R_pred_ = Eigen::Matrix3d::Identity();
+  double vz_pred_mps_ = 0.0;
+};
 
 }  // namespace
 
@@ -340,6 +446,21 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
 
   yaw::Config yaw_cfg;
   yaw_cfg.mode = yaw::yaw_mode_from_string(cfg.yaw_mode == "perception" ? "perception_aware" : cfg.yaw_mode);
+  // Keep the way ahead in view: the azimuths (off the body's forward axis) at which the
+  // mount still covers +5° of elevation, enough to map the altitude band a few metres ahead
+  // (tilted MID360: about ±96°; upright: all round, the term is then inactive). The weight
+  // exceeds α + β, so neither exploration nor tracking turns the sensor off the way ahead.
+  {
+    const yaw::MountVisibility mount(vehicle.lidar);
+    double limit_deg = 0.0;
+    for (int a = 0; a <= 180; ++a) {
+      double lo = 0.0, hi = 0.0;
+      if (mount.body_elevation_band(deg_to_rad(a), lo, hi) && hi >= deg_to_rad(5.0)) limit_deg = a;
+      else break;
+    }
+    yaw_cfg.flight_view_deg = std::max(limit_deg, 45.0);
+    yaw_cfg.flight_view_weight = std::getenv("EAROL_NO_FV") ? 0.0 : 1.0;
+  }
   yaw::YawPlanner yaw_planner(yaw_cfg);
 
   nmpc::Config ctl_cfg;
@@ -365,6 +486,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   summary.goals_total = static_cast<int>(goals.size());
   std::size_t goal_index = 0;
   const double plan_band_m = 0.35;  // the planner stays within ±this of the goal altitude [m]
+  // The route keeps the airframe plus a margin off the mapped obstacles; the optimizer's
+  // obstacle term then pushes the trajectory out to its clearance D where there is room.
+  const double kRouteInflationM = vehicle.platform.collision_radius_m + 0.1;
+  // Routes through unobserved cells cost this many times their length (GlobalGridView).
+  constexpr double kUnknownRouteCost = 3.0;
+  // The local goal stays this far short of the first unobserved cell on the route [m], and
+  // cells this close to the vehicle may be unobserved (LiDAR blind zone, airframe) [m].
+  constexpr double kStopMarginM = 0.3;
+  constexpr double kBlindM = 0.4;
   const double ceiling_z_m = goals.front().z() + traj_cfg.clearance_m + 0.1;  // virtual ceiling [m]
   traj::PlanResult plan;          // current trajectory of the mission (time base: sim clock)
   bool have_plan = false;
@@ -389,6 +519,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   bool dropout_logged = false, dropout_end_logged = false, gap_logged = false, gap_end_logged = false;
   int odometry_gaps_seen = 0;
   double recovery_until_s = -1.0;
+  DeadReckoningHover dead_reckoning;  // the reaction to an IMU outage
   constexpr double kImuRecoveryS = 1.0;  // hover this long after an IMU outage [s]
   // The driver's rule for scans the IMU does not cover: a scan is handed to the odometry only
   // when IMU samples arrived without a gap over its whole span (deskew and propagation need
@@ -491,8 +622,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         const OdometryState after = odometry_in_world();
         if (after.health == OdometryHealth::kDegenerate) ++summary.degenerate_scans;
       }
-      // World points for the maps: the odometry's registered scan (or the true pose).
+      // World points for the maps: the odometry's registered scan (or the true pose), without
+      // the returns inside the blind radius — the MID360 sees its own airframe there (arms,
+      // propellers, landing gear), and those returns would mark the vehicle's own position
+      // occupied wherever it flies (the odometry drops them by the same rule).
       scan_world.clear();
+      const double blind_sq = vehicle.lidar.blind_radius_m * vehicle.lidar.blind_radius_m;
+      auto outside_blind_zone = [&](const LidarPoint& lp) {
+        return static_cast<double>(lp.position().squaredNorm()) >= blind_sq;
+      };
       Eigen::Vector3d origin_world;
       // Only a scan the odometry registered since the last frame enters the maps (none during
       // a dropout or after a dropped scan: re-inserting the previous one would double-count).
@@ -506,11 +644,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         scans_in_maps = odometry.stats().scans_processed;
         const OdometryState now = odometry_in_world();
         const Eigen::Isometry3d T_wl = now.T_world_body * T_body_lidar;
-        for (const LidarPoint& lp : registered_scan.points) scan_world.push_back(T_wl * lp.position());
+        for (const LidarPoint& lp : registered_scan.points) {
+          if (outside_blind_zone(lp)) scan_world.push_back(T_wl * lp.position());
+        }
         origin_world = T_wl.translation();
       } else if (!use_lio) {
         const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
-        for (const LidarPoint& lp : scan.points) scan_world.push_back(T_wl * lp.position());
+        for (const LidarPoint& lp : scan.points) {
+          if (outside_blind_zone(lp)) scan_world.push_back(T_wl * lp.position());
+        }
         origin_world = T_wl.translation();
       }
       if (!scan_world.empty()) {
@@ -608,7 +750,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         const bool stale_now = age > 2.0 / 50.0 + 1e-6;  // two control periods without IMU
         if (stale_now != odometry_stale) {
           if (stale_now) {
-            event(t, "watchdog: odometry state not advancing (no IMU), holding the last command");
+            dead_reckoning.start(estimate.T_world_body.linear(), estimate.v_world);
+            event(t, "watchdog: odometry state not advancing (no IMU), levelled hover on dead reckoning");
           } else {
             recovery_until_s = t + kImuRecoveryS;
             // The controller's warm start and disturbance estimate saw a frozen state.
@@ -687,7 +830,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         // Global route on the global grid, then a local goal inside the ESDF window.
         const double z_goal = goals[goal_index].z();
         const GlobalGridView route_view(global_grid, z_goal - plan_band_m, z_goal + plan_band_m,
-                                        traj_cfg.search_inflation_m);
+                                        kRouteInflationM, kUnknownRouteCost);
         const traj::SearchResult route =
             traj::astar_search(route_view, p0, goals[goal_index], traj_cfg.max_expansions);
         const double margin = 1.0;
@@ -695,8 +838,13 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         Eigen::Vector3d hi = local_grid.window_max_world().array() - margin;
         lo.z() = z_goal - plan_band_m;
         hi.z() = z_goal + plan_band_m;
-        const Eigen::Vector3d goal = route.path.size() >= 2 ? local_goal_on_path(traj::shorten_path(route_view, route.path), lo, hi)
-                                                            : goals[goal_index];
+        // The route's cells, not its shortened polyline: a shortcut may cut through unknown
+        // corners the route itself avoided.
+        const LocalGoal local = route.path.size() >= 2
+                                    ? local_goal_on_path(route.path, lo, hi, local_grid, mount_visibility, p_est,
+                                                         yaw_est, kBlindM, kStopMarginM)
+                                    : LocalGoal{goals[goal_index], 0.0, false};
+        const Eigen::Vector3d goal = local.p_world;
         traj::PlanResult next = have_plan ? planner.replan(start, tau, plan, goal, esdf, route_view)
                                           : planner.plan(start, goal, esdf, route_view);
         ++summary.replans;
@@ -752,10 +900,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           controller->reset();
         } else if (odometry_stale) {
           // A frozen state would make the controller chase a reference from a stale position:
-          // keep the last thrust with zero body rates (the vehicle holds its attitude) until
-          // the IMU returns.
-          command.stamp_s = t;
-          command.body_rate_rads.setZero();
+          // level and carry the weight on dead reckoning until the IMU returns.
+          command = dead_reckoning.command(t, kControlEvery * kSimStepS, vehicle.platform);
         } else {
           const Trajectory& ref = flying_mission && have_plan ? plan.trajectory : hold_traj;
           const nmpc::SolveResult r = controller->track(estimate, ref, yaw_profile);

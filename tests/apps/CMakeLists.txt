@@ -28,3 +28,6 @@ set_tests_properties(apps_bench_paper_smoke PROPERTIES LABELS apps TIMEOUT 400)
 # `earol bench localization --laps`: the streamed long-run memory benchmark's JSON contract (~5 s).
 add_test(NAME apps_bench_localization_laps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_localization_laps.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_localization_laps)
 set_tests_properties(apps_bench_localization_laps PROPERTIES LABELS apps TIMEOUT 120)
+# `earol bench localization --mode earol,baseline`: both modes over one recording equal separate runs (~10 s).
+add_test(NAME apps_bench_localization_modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_localization_modes.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_localization_modes)
+set_tests_properties(apps_bench_localization_modes PROPERTIES LABELS apps TIMEOUT 120)

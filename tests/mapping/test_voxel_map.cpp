@@ -127,6 +127,108 @@ TEST(VoxelHashMap, CapAndSpacingLimitEveryVoxel) {
   EXPECT_EQ(map.num_points(), 512u * 7u);
 }
 
+// A 0.2 m-thick wall (faces y = 0.4 and 0.6: inside one row of 1 m voxels, where the spacing
+// test applies) sampled on a 0.1 m grid, each face with the view of a sensor on its side.
+void thin_wall(double y_face, double view_y, std::vector<Eigen::Vector3d>& pts,
+               std::vector<Eigen::Vector3d>& views) {
+  for (double x = -2.0; x <= 2.0; x += 0.1) {
+    for (double z = 0.05; z <= 1.5; z += 0.1) {
+      pts.emplace_back(x, y_face, z);
+      // From a sensor 3 m away on the face's side, at 1 m height.
+      views.push_back((Eigen::Vector3d(0.0, 0.5 + view_y * 3.0, 1.0) - pts.back()).normalized());
+    }
+  }
+}
+
+TEST(VoxelHashMap, ViewDirectionsKeepBothFacesOfAThinWall) {
+  std::vector<Eigen::Vector3d> south, south_views, north, north_views;
+  thin_wall(0.4, -1.0, south, south_views);
+  thin_wall(0.6, 1.0, north, north_views);
+  for (const bool with_views : {false, true}) {
+    VoxelMapConfig c;
+    c.voxel_size_m = 1.0;
+    c.max_points_per_voxel = 60;
+    c.min_point_spacing_m = 0.3;  // coarser than the wall is thick
+    c.view_directions = with_views;
+    VoxelHashMap map(c);
+    map.insert(south, south_views);
+    const std::size_t n_south = map.num_points();
+    map.insert(north, north_views);
+    const std::size_t n_north = map.num_points() - n_south;
+    int stored_north = 0;
+    for (const auto& p : map.points()) stored_north += p.y() > 0.5;
+    if (!with_views) {
+      // Most north points lie within 0.3 m of a south one: the north face is mostly lost
+      // (only points more than 0.22 m in-plane from every kept south point get in).
+      EXPECT_LT(n_north, n_south / 2) << n_south;
+      EXPECT_EQ(stored_north, static_cast<int>(n_north));
+    } else {
+      // Both faces, each as dense as one face alone.
+      EXPECT_EQ(n_north, n_south);
+      EXPECT_EQ(stored_north, static_cast<int>(n_north));
+    }
+    // A query on the north face, seen from the north: the view-filtered k-NN returns north
+    // points only (brute force over the compatible points), carrying their views.
+    NeighborBuffer out;
+    const Eigen::Vector3d q(0.33, 0.6, 0.72);
+    const Eigen::Vector3d view = (Eigen::Vector3d(0.0, 3.5, 1.0) - q).normalized();
+    const std::size_t n = map.knn(q, view, 5, 1.0, out);
+    if (with_views) {
+      std::vector<Eigen::Vector3d> compatible;
+      for (const auto& p : map.points())
+        if (p.y() > 0.5) compatible.push_back(p);
+      const std::vector<double> ref = brute_knn(compatible, q, 5, 1.0);
+      ASSERT_EQ(n, ref.size());
+      for (std::size_t i = 0; i < n; ++i) {
+        EXPECT_GT(out.points[i].y(), 0.5);
+        EXPECT_NEAR(out.sq_dists_m2[i], ref[i], 1e-6);
+        EXPECT_GT(out.views[i].y(), 0.5);  // the stored view came back (int8 quantised)
+        EXPECT_NEAR(out.views[i].norm(), 1.0, 0.02);
+      }
+      // The unfiltered k-NN still sees both faces.
+      map.knn(q, 32, 1.0, out);
+      int south_found = 0;
+      for (int i = 0; i < out.size; ++i) south_found += out.points[i].y() < 0.5;
+      EXPECT_GT(south_found, 0);
+    } else {
+      // Views off: the filtered query is the plain one, and it returns south points too.
+      const std::vector<double> ref = brute_knn(map.points(), q, 5, 1.0);
+      ASSERT_EQ(n, ref.size());
+      int south_found = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        EXPECT_NEAR(out.sq_dists_m2[i], ref[i], 1e-6);
+        south_found += out.points[i].y() < 0.5;
+      }
+      EXPECT_GT(south_found, 0);
+    }
+  }
+  // Size mismatch is an error naming both counts.
+  VoxelMapConfig c;
+  c.view_directions = true;
+  VoxelHashMap map(c);
+  EXPECT_THROW(map.insert(south, std::vector<Eigen::Vector3d>(3)), Error);
+}
+
+TEST(VoxelHashMap, ViewsSurviveRemovalOfOtherVoxels) {
+  VoxelMapConfig c;
+  c.voxel_size_m = 1.0;
+  c.min_point_spacing_m = 0.0;
+  c.view_directions = true;
+  VoxelHashMap map(c);
+  // Voxel A near the origin seen from +x, voxel B far away seen from -x, inserted first so
+  // that removing it moves A's block.
+  std::vector<Eigen::Vector3d> far_pts{{20.5, 0.5, 0.5}}, far_views{{-1.0, 0.0, 0.0}};
+  std::vector<Eigen::Vector3d> pts{{0.5, 0.5, 0.5}, {0.6, 0.5, 0.5}}, views{{1, 0, 0}, {1, 0, 0}};
+  map.insert(far_pts, far_views);
+  map.insert(pts, views);
+  EXPECT_EQ(map.remove_far_from(Eigen::Vector3d::Zero(), 5.0), 1u);
+  NeighborBuffer out;
+  ASSERT_EQ(map.knn(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1, 0, 0), 2, 0.5, out), 2u);
+  EXPECT_NEAR(out.views[0].x(), 1.0, 0.01);
+  EXPECT_NEAR(out.views[1].x(), 1.0, 0.01);
+  EXPECT_EQ(map.knn(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(-1, 0, 0), 2, 0.5, out), 0u);
+}
+
 TEST(VoxelHashMap, DropsNonFinitePointsAndQueries) {
   VoxelHashMap map;
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -2,26 +2,12 @@
 // geometric calls (global operator new replaced in this test executable only).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
+#include "common/allocation_counter.hpp"
 #include "earol/nmpc/geometric_controller.hpp"
 #include "earol/nmpc/nmpc_controller.hpp"
 #include "earol/nmpc/reference_trajectories.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace earol::nmpc {
 namespace {
@@ -29,9 +15,9 @@ namespace {
 TEST(NoAllocation, ControlCallsDoNotTouchTheHeap) {
   {
     // The counter sees allocations at all (the replacement is active).
-    const long before = g_allocations.load();
+    const long before = earol::test::allocation_count();
     std::vector<int> v(10);
-    EXPECT_GT(g_allocations.load(), before);
+    EXPECT_GT(earol::test::allocation_count(), before);
   }
   Config cfg;
   PlatformParams pf;
@@ -47,13 +33,13 @@ TEST(NoAllocation, ControlCallsDoNotTouchTheHeap) {
     s.T_world_body.translation() = r0.p_world + Eigen::Vector3d(0.1, 0, 0);
     s.v_world = r0.v_world;
     ctl->track(s, traj, yaw);  // first call may set things up
-    const long before = g_allocations.load();
+    const long before = earol::test::allocation_count();
     for (int k = 1; k <= 50; ++k) {
       s.stamp_s = 0.02 * k;
       const SolveResult r = ctl->track(s, traj, yaw);
       ASSERT_TRUE(std::isfinite(r.command.thrust_n));
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << ctl->name();
+    EXPECT_EQ(earol::test::allocation_count() - before, 0) << ctl->name();
   }
 }
 

@@ -21,16 +21,25 @@ class TestGrid : public OccupancyView {
   bool is_free(const Eigen::Vector3i& c) const override {
     return in_bounds(c) && free_[idx(c)] != 0;
   }
+  double traversal_cost(const Eigen::Vector3i& c) const override {
+    return cost_.empty() ? 1.0 : cost_[idx(c)];
+  }
   void set(const Eigen::Vector3i& c, bool f) { free_[idx(c)] = f ? 1 : 0; }
+  void set_cost(const Eigen::Vector3i& c, double k) {
+    if (cost_.empty()) cost_.assign(free_.size(), 1.0);
+    cost_[idx(c)] = k;
+  }
   int idx(const Eigen::Vector3i& c) const { return c.x() + dim_.x() * (c.y() + dim_.y() * c.z()); }
 
  private:
   Eigen::Vector3i dim_;
   double res_;
   std::vector<char> free_;
+  std::vector<double> cost_;  // empty: every step costs its length
 };
 
-// Plain Dijkstra over all cells with the same 26-neighbourhood and step costs.
+// Plain Dijkstra over all cells with the same 26-neighbourhood and step costs (length ×
+// traversal cost of the entered cell).
 double dijkstra_cost(const TestGrid& g, const Eigen::Vector3i& s, const Eigen::Vector3i& t) {
   const Eigen::Vector3i dim = g.dimensions();
   std::vector<double> dist(dim.prod(), std::numeric_limits<double>::infinity());
@@ -48,7 +57,7 @@ double dijkstra_cost(const TestGrid& g, const Eigen::Vector3i& s, const Eigen::V
         for (int dx = -1; dx <= 1; ++dx) {
           const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
           if ((dx | dy | dz) == 0 || !g.is_free(n)) continue;
-          const double nd = d + std::sqrt(double(dx * dx + dy * dy + dz * dz));
+          const double nd = d + std::sqrt(double(dx * dx + dy * dy + dz * dz)) * g.traversal_cost(n);
           if (nd < dist[g.idx(n)]) {
             dist[g.idx(n)] = nd;
             q.emplace(nd, g.idx(n));
@@ -85,6 +94,64 @@ TEST(AStar, MatchesBruteForceDijkstraOnRandomGrids) {
     ++compared;
   }
   EXPECT_GT(compared, 5);
+}
+
+// Weighted path cost of a returned path (cell centres): Σ step length × cost of entered cell.
+double weighted_cost(const TestGrid& g, const std::vector<Eigen::Vector3d>& path) {
+  double c = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    c += (path[i] - path[i - 1]).norm() / g.resolution_m() * g.traversal_cost(g.cell_of(path[i]));
+  }
+  return c;
+}
+
+TEST(AStar, TraversalCostsMatchBruteForceDijkstra) {
+  std::mt19937 rng(7);
+  std::bernoulli_distribution blocked(0.2), dear(0.4);
+  int compared = 0, detours = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    TestGrid g(Eigen::Vector3i(14, 12, 3), 0.5);
+    for (int z = 0; z < 3; ++z)
+      for (int y = 0; y < 12; ++y)
+        for (int x = 0; x < 14; ++x) {
+          g.set({x, y, z}, !blocked(rng));
+          g.set_cost({x, y, z}, dear(rng) ? 3.0 : 1.0);
+        }
+    const Eigen::Vector3i s(0, 0, 1), t(13, 11, 1);
+    g.set(s, true);
+    g.set(t, true);
+    const double ref = dijkstra_cost(g, s, t);
+    const SearchResult r = astar_search(g, g.center_of(s), g.center_of(t), 1000000, 0);
+    if (std::isinf(ref)) {
+      EXPECT_EQ(r.status, SearchStatus::kNoPath);
+      continue;
+    }
+    ASSERT_EQ(r.status, SearchStatus::kFound) << r.message;
+    EXPECT_NEAR(weighted_cost(g, r.path), ref, 1e-3);
+    // length_m stays the geometric length of the path.
+    double len = 0.0;
+    for (std::size_t i = 1; i < r.path.size(); ++i) len += (r.path[i] - r.path[i - 1]).norm();
+    EXPECT_NEAR(r.length_m, len, 1e-9);
+    if (r.length_m > 0.5 * 13.0 * std::sqrt(2.0) + 1.0) ++detours;
+    ++compared;
+  }
+  EXPECT_GT(compared, 5);
+  EXPECT_GT(detours, 0);  // the costs did change some routes
+}
+
+TEST(AStar, DearCellsAreAvoidedOnlyWhenTheDetourIsCheaper) {
+  // A 1-cell-thick band of dear cells across the direct line; a gap in it at the far end.
+  TestGrid g(Eigen::Vector3i(11, 11, 1), 1.0);
+  for (int y = 0; y < 10; ++y) g.set_cost({5, y, 0}, 3.0);
+  const Eigen::Vector3d s(0.5, 0.5, 0.5), t(10.5, 0.5, 0.5);
+  SearchResult r = astar_search(g, s, t, 100000, 0);
+  ASSERT_EQ(r.status, SearchStatus::kFound);
+  EXPECT_NEAR(r.length_m, 10.0, 1e-6);  // crossing one dear cell (+2) beats a 20-cell detour
+  for (int y = 0; y < 10; ++y) g.set_cost({5, y, 0}, 40.0);
+  r = astar_search(g, s, t, 100000, 0);
+  ASSERT_EQ(r.status, SearchStatus::kFound);
+  for (const Eigen::Vector3d& p : r.path) EXPECT_NE(g.cell_of(p), Eigen::Vector3i(5, 0, 0));
+  EXPECT_GT(r.length_m, 15.0);  // through the gap at y = 10
 }
 
 TEST(AStar, ReportsBlockedGoalAndNoPath) {

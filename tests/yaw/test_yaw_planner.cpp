@@ -355,6 +355,47 @@ TEST(YawPlanner, DifferentialBaselineFollowsTheVelocityAndHoldsWhenSlow) {
   for (double y : plan.layer_yaws_rad) EXPECT_NEAR(angle_diff(y, 2.0), 0.0, 1e-12);
 }
 
+TEST(YawPlanner, FlightViewKeepsTheWayAheadInViewOverATargetBehind) {
+  // Flying +x at 1 m/s, the target 5 m behind: the paper's cost turns the yaw towards it at
+  // the rate limit; the flight-view term stops it at the view limit (90° off the velocity).
+  const Trajectory traj = constant_velocity(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 0), 5.0);
+  const earol::TargetEstimate target =
+      target_at(Eigen::Vector3d(-5, 0.5, 0), Eigen::Vector3d::Zero(), 0.0);
+  YawRequest req;
+  req.trajectory = &traj;
+  req.yaw_rad = 0.0;
+  req.target = &target;
+  Config cfg = weights(0.0, 0.9, 0.1);
+  YawPlan plain = YawPlanner(cfg).plan(req);
+  ASSERT_EQ(plain.status, YawPlan::Status::kOk) << plain.message;
+  EXPECT_GT(std::abs(plain.layer_yaws_rad.back()), deg_to_rad(95.0));  // turned past 90°
+  cfg.flight_view_deg = 90.0;
+  cfg.flight_view_weight = 1.0;
+  YawPlan viewed = YawPlanner(cfg).plan(req);
+  ASSERT_EQ(viewed.status, YawPlan::Status::kOk) << viewed.message;
+  double max_off = 0.0;
+  for (double y : viewed.layer_yaws_rad) max_off = std::max(max_off, std::abs(angle_diff(y, 0.0)));
+  EXPECT_LE(max_off, deg_to_rad(90.0 + cfg.yaw_resolution_deg));
+  EXPECT_GT(max_off, deg_to_rad(45.0));  // still turns towards the target within the limit
+  // Facing backwards with nothing else to gain, the term turns the yaw towards the velocity.
+  req.target = nullptr;
+  req.yaw_rad = kPi;
+  viewed = YawPlanner(cfg).plan(req);
+  ASSERT_EQ(viewed.status, YawPlan::Status::kOk) << viewed.message;
+  EXPECT_LE(std::abs(angle_diff(viewed.layer_yaws_rad.back(), 0.0)), deg_to_rad(90.0 + cfg.yaw_resolution_deg));
+  // Hovering (below min_speed_mps) the term is inactive.
+  const Trajectory hover = Trajectory::hold(Eigen::Vector3d::Zero(), 5.0);
+  req.trajectory = &hover;
+  viewed = YawPlanner(cfg).plan(req);
+  for (double y : viewed.layer_yaws_rad) EXPECT_NEAR(angle_diff(y, kPi), 0.0, 1e-9);
+  // Bad values are named.
+  cfg.flight_view_deg = 0.0;
+  EXPECT_NE(cfg.problem().find("flight_view_deg"), std::string::npos);
+  cfg.flight_view_deg = 90.0;
+  cfg.flight_view_weight = -1.0;
+  EXPECT_NE(cfg.problem().find("flight_view_weight"), std::string::npos);
+}
+
 TEST(YawPlanner, FaceTargetBaselineTurnsTowardsTheTarget) {
   Config cfg;
   cfg.mode = earol::yaw::YawMode::kFaceTarget;

@@ -25,6 +25,7 @@ mapping::VoxelMapConfig fine_map_config(const Config& c) {
   m.voxel_size_m = c.map_voxel_m;
   m.max_points_per_voxel = c.map_points_per_voxel;
   m.min_point_spacing_m = c.filter_size_map;
+  m.view_directions = c.view_consistent_map;
   return m;
 }
 
@@ -303,6 +304,7 @@ ScanResult Odometry::process_scan(const LidarScan& scan) {
                                             measure, damping);
       r.iterations = u.iterations;
       r.matches = u.num_matches;
+      r.information = u.information;
       if (u.status == IeskfResult::Status::kTooFewMatches) {
         r.status = ScanResult::Status::kTooFewMatches;
         ++stats_.scans_too_few_matches;
@@ -409,7 +411,17 @@ void Odometry::update_map(const NavState& x) {
   for (std::size_t i = 0; i < pts_imu_.size(); ++i) {
     scan_world_[i] = x.R_world_imu * pts_imu_[i] + x.p_world_imu;
   }
-  map_.insert(scan_world_);
+  if (config_.view_consistent_map) {
+    // Each point with the direction towards the LiDAR at the scan end (the deskewed frame).
+    const Vec3 origin_imu = config_.T_imu_lidar.translation();
+    scan_views_.resize(pts_imu_.size());
+    for (std::size_t i = 0; i < pts_imu_.size(); ++i) {
+      scan_views_[i] = (x.R_world_imu * (origin_imu - pts_imu_[i])).normalized();
+    }
+    map_.insert(scan_world_, scan_views_);
+  } else {
+    map_.insert(scan_world_);
+  }
   if (config_.dual_layer_map) {
     for (const Vec3& p : scan_world_) coarse_.insert(p);
   }

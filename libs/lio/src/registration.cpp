@@ -1,10 +1,25 @@
 #include "earol/lio/registration.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "earol/core/math.hpp"
 
 namespace earol::lio {
+
+bool seen_from_other_side(const Vec3& normal, const Vec3& view_query,
+                          const mapping::NeighborBuffer& neighbors, int k) {
+  // Which side of the plane the query was seen from; a grazing view (|cos| < 0.05) says
+  // nothing, and neither does a neighbour without a view (zero vector).
+  constexpr double kMinCos = 0.05;
+  const double q = normal.dot(view_query) / std::max(view_query.norm(), 1e-12);
+  if (std::abs(q) < kMinCos) return false;
+  for (int j = 0; j < k; ++j) {
+    const double s = normal.dot(neighbors.views[j].cast<double>());
+    if (s * (q > 0.0 ? 1.0 : -1.0) < -kMinCos) return true;
+  }
+  return false;
+}
 
 MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& p_imu,
                                     const mapping::VoxelHashMap& map, const CoarseLayer* coarse,
@@ -31,6 +46,13 @@ MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& 
       if (static_cast<int>(found) == o.num_neighbors) {
         cache.ok[i] = fit_plane(cache.neighbors.points.data(), o.num_neighbors,
                                 o.plane_thickness_m, cache.planes[i]);
+        if (cache.ok[i] && o.view_consistent && map.config().view_directions) {
+          // A plane whose points were seen from the other side of it is the back face of a
+          // thin surface: the scan point lies on a different face (0.2 m away for a wall).
+          const Vec3 view = x.R_world_imu * (o.lidar_origin_imu - p);
+          cache.ok[i] = !seen_from_other_side(cache.planes[i].normal, view, cache.neighbors,
+                                              o.num_neighbors);
+        }
       } else if (coarse) {
         // Dual-layer map: the coarse summary when the fine layer has no neighbours.
         cache.ok[i] = coarse->plane_at(p_world, o.plane_thickness_m, cache.planes[i]);

@@ -43,16 +43,43 @@ VoxelHashMap::VoxelHashMap(const VoxelMapConfig& config) : config_(config) {
 }
 
 std::size_t VoxelHashMap::insert(const std::vector<Eigen::Vector3d>& points_world) {
+  return insert_impl(points_world, nullptr);
+}
+
+std::size_t VoxelHashMap::insert(const std::vector<Eigen::Vector3d>& points_world,
+                                 const std::vector<Eigen::Vector3d>& views_world) {
+  EAROL_CHECK(views_world.size() == points_world.size(),
+              "VoxelHashMap::insert: " << views_world.size() << " view directions for "
+                                       << points_world.size() << " points");
+  return insert_impl(points_world, &views_world);
+}
+
+std::size_t VoxelHashMap::insert_impl(const std::vector<Eigen::Vector3d>& points_world,
+                                      const std::vector<Eigen::Vector3d>* views_world) {
+  const bool use_views = config_.view_directions;
   std::size_t stored = 0;
+  std::size_t i_point = 0;
   const double s = config_.voxel_size_m;
   for (const Eigen::Vector3d& p : points_world) {
+    const std::size_t i = i_point++;
     if (!voxel_key_in_range(p, max_abs_m_)) continue;
+    // The view, quantised to int8 (×127); a non-finite or null one is neutral.
+    std::int8_t v8[3] = {0, 0, 0};
+    if (use_views && views_world) {
+      const Eigen::Vector3d& v = (*views_world)[i];
+      const double norm = v.norm();
+      if (std::isfinite(norm) && norm > 0.0) {
+        for (int a = 0; a < 3; ++a)
+          v8[a] = static_cast<std::int8_t>(std::lround(127.0 * std::clamp(v(a) / norm, -1.0, 1.0)));
+      }
+    }
     const VoxelKey key = voxel_key(p, inv_voxel_size_);
     const auto [index_ptr, created] =
         index_.try_emplace(key, static_cast<std::uint32_t>(voxels_.size()));
     if (created) {
       voxels_.push_back(Voxel{key, 0});
       pool_.resize(pool_.size() + 3 * capacity_);
+      if (use_views) views_.resize(views_.size() + 3 * capacity_);
     }
     const std::size_t index = *index_ptr;
     Voxel& voxel = voxels_[index];
@@ -62,17 +89,34 @@ std::size_t VoxelHashMap::insert(const std::vector<Eigen::Vector3d>& points_worl
     float* xs = pool_.data() + index * 3 * capacity_;
     float* ys = xs + capacity_;
     float* zs = ys + capacity_;
+    std::int8_t* vxs = use_views ? views_.data() + index * 3 * capacity_ : nullptr;
     if (min_spacing2_ > 0.0f) {
       int close = 0;  // branch-free count: the loop vectorises
-      for (std::size_t j = 0; j < count; ++j) {
-        const float dx = xs[j] - offset.x(), dy = ys[j] - offset.y(), dz = zs[j] - offset.z();
-        close += (dx * dx + dy * dy + dz * dz < min_spacing2_) ? 1 : 0;
+      if (vxs) {
+        // Only points seen from a compatible direction (view dot product ≥ 0) are close.
+        const std::int8_t* vys = vxs + capacity_;
+        const std::int8_t* vzs = vys + capacity_;
+        for (std::size_t j = 0; j < count; ++j) {
+          const float dx = xs[j] - offset.x(), dy = ys[j] - offset.y(), dz = zs[j] - offset.z();
+          const int dot = vxs[j] * v8[0] + vys[j] * v8[1] + vzs[j] * v8[2];
+          close += (dx * dx + dy * dy + dz * dz < min_spacing2_ && dot >= 0) ? 1 : 0;
+        }
+      } else {
+        for (std::size_t j = 0; j < count; ++j) {
+          const float dx = xs[j] - offset.x(), dy = ys[j] - offset.y(), dz = zs[j] - offset.z();
+          close += (dx * dx + dy * dy + dz * dz < min_spacing2_) ? 1 : 0;
+        }
       }
       if (close > 0) continue;
     }
     xs[count] = offset.x();
     ys[count] = offset.y();
     zs[count] = offset.z();
+    if (vxs) {
+      vxs[count] = v8[0];
+      vxs[capacity_ + count] = v8[1];
+      vxs[2 * capacity_ + count] = v8[2];
+    }
     ++voxel.count;
     ++num_points_;
     ++stored;
@@ -82,6 +126,17 @@ std::size_t VoxelHashMap::insert(const std::vector<Eigen::Vector3d>& points_worl
 
 std::size_t VoxelHashMap::knn(const Eigen::Vector3d& query, int k, double max_dist_m,
                               NeighborBuffer& out) const {
+  return knn_impl(query, nullptr, k, max_dist_m, out);
+}
+
+std::size_t VoxelHashMap::knn(const Eigen::Vector3d& query, const Eigen::Vector3d& view, int k,
+                              double max_dist_m, NeighborBuffer& out) const {
+  return knn_impl(query, config_.view_directions && view.allFinite() ? &view : nullptr, k,
+                  max_dist_m, out);
+}
+
+std::size_t VoxelHashMap::knn_impl(const Eigen::Vector3d& query, const Eigen::Vector3d* view,
+                                   int k, double max_dist_m, NeighborBuffer& out) const {
   EAROL_ASSERT(k >= 1 && k <= kMaxNeighbors);
   EAROL_ASSERT(max_dist_m > 0.0);
   out.size = 0;
@@ -100,6 +155,7 @@ std::size_t VoxelHashMap::knn(const Eigen::Vector3d& query, int k, double max_di
   int n = 0;
   constexpr int kChunk = 16;
   std::array<float, kChunk> d2s;
+  const Eigen::Vector3f vq = view ? Eigen::Vector3f(view->cast<float>()) : Eigen::Vector3f::Zero();
   auto scan_voxel = [&](const VoxelKey& key) {
     const std::uint32_t* index = index_.find(key);
     if (index == nullptr) return;
@@ -109,12 +165,23 @@ std::size_t VoxelHashMap::knn(const Eigen::Vector3d& query, int k, double max_di
     const float* xs = pool_.data() + static_cast<std::size_t>(*index) * 3 * capacity_;
     const float* ys = xs + capacity_;
     const float* zs = ys + capacity_;
+    const std::int8_t* vxs =
+        views_.empty() ? nullptr : views_.data() + static_cast<std::size_t>(*index) * 3 * capacity_;
     for (std::int32_t j0 = 0; j0 < count; j0 += kChunk) {
       // Distances of a chunk in one (vectorised) pass, then admission into the sorted top-k.
       const std::int32_t m = std::min<std::int32_t>(kChunk, count - j0);
       for (std::int32_t j = 0; j < m; ++j) {
         const float dx = xs[j0 + j] - q.x(), dy = ys[j0 + j] - q.y(), dz = zs[j0 + j] - q.z();
         d2s[j] = dx * dx + dy * dy + dz * dz;
+      }
+      if (view) {
+        // Points seen from the other side (views more than 90° apart) are not neighbours.
+        const std::int8_t* vys = vxs + capacity_;
+        const std::int8_t* vzs = vys + capacity_;
+        for (std::int32_t j = 0; j < m; ++j) {
+          const float dot = vxs[j0 + j] * vq.x() + vys[j0 + j] * vq.y() + vzs[j0 + j] * vq.z();
+          if (dot < 0.0f) d2s[j] = std::numeric_limits<float>::infinity();
+        }
       }
       for (std::int32_t j = 0; j < m; ++j) {
         const double d2 = static_cast<double>(d2s[j]);
@@ -123,10 +190,16 @@ std::size_t VoxelHashMap::knn(const Eigen::Vector3d& query, int k, double max_di
         while (pos > 0 && out.sq_dists_m2[pos - 1] > d2) {
           out.sq_dists_m2[pos] = out.sq_dists_m2[pos - 1];
           out.points[pos] = out.points[pos - 1];
+          if (vxs) out.views[pos] = out.views[pos - 1];
           --pos;
         }
         out.sq_dists_m2[pos] = d2;
         out.points[pos] = origin + Eigen::Vector3d(xs[j0 + j], ys[j0 + j], zs[j0 + j]);
+        if (vxs) {
+          constexpr float kScale = 1.0f / 127.0f;
+          out.views[pos] = Eigen::Vector3f(vxs[j0 + j], vxs[capacity_ + j0 + j],
+                                           vxs[2 * capacity_ + j0 + j]) * kScale;
+        }
         if (n == k) worst = out.sq_dists_m2[k - 1];
       }
     }
@@ -200,21 +273,28 @@ void VoxelHashMap::remove_voxel_at(std::size_t index) {
     voxels_[index] = voxels_[last];
     std::copy_n(pool_.begin() + static_cast<std::ptrdiff_t>(3 * last * capacity_), 3 * capacity_,
                 pool_.begin() + static_cast<std::ptrdiff_t>(3 * index * capacity_));
+    if (!views_.empty()) {
+      std::copy_n(views_.begin() + static_cast<std::ptrdiff_t>(3 * last * capacity_),
+                  3 * capacity_, views_.begin() + static_cast<std::ptrdiff_t>(3 * index * capacity_));
+    }
     *index_.find(voxels_[index].key) = static_cast<std::uint32_t>(index);
   }
   voxels_.pop_back();
   pool_.resize(voxels_.size() * 3 * capacity_);
+  if (!views_.empty()) views_.resize(voxels_.size() * 3 * capacity_);
 }
 
 void VoxelHashMap::clear() {
   voxels_.clear();
   pool_.clear();
+  views_.clear();
   index_.clear();
   num_points_ = 0;
 }
 
 std::size_t VoxelHashMap::memory_bytes() const {
   return voxels_.capacity() * sizeof(Voxel) + pool_.capacity() * sizeof(float) +
+         views_.capacity() * sizeof(std::int8_t) +
          index_.capacity() * (sizeof(VoxelKey) + 2 * sizeof(std::uint32_t));
 }
 

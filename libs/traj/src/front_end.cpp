@@ -162,7 +162,8 @@ SearchResult astar_search(const OccupancyView& grid, const Eigen::Vector3d& star
           if (!grid.in_bounds(nb)) continue;
           const std::size_t ni = index(nb);
           if (closed[ni] || !grid.is_free(nb)) continue;
-          const float step = std::sqrt(static_cast<float>(dx * dx + dy * dy + dz * dz));
+          const float step = std::sqrt(static_cast<float>(dx * dx + dy * dy + dz * dz)) *
+                             static_cast<float>(std::max(1.0, grid.traversal_cost(nb)));
           const float g_new = g_cost[idx] + step;
           if (g_new < g_cost[ni]) {
             g_cost[ni] = g_new;

@@ -83,6 +83,10 @@ std::string Config::problem() const {
     out << "yaw.max_target_age_s must be >= 0, got " << max_target_age_s;
   } else if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps)) {
     out << "yaw.min_speed_mps must be >= 0, got " << min_speed_mps;
+  } else if (!(flight_view_deg > 0.0 && flight_view_deg <= 180.0)) {
+    out << "yaw.flight_view_deg must be in (0, 180], got " << flight_view_deg;
+  } else if (!(flight_view_weight >= 0.0) || !std::isfinite(flight_view_weight)) {
+    out << "yaw.flight_view_weight must be >= 0 and finite, got " << flight_view_weight;
   } else if (max_step_rad() < 2.0 * kPi / yaw_count() - 1e-12) {
     out << "yaw: (2/3) * max_yaw_rate_rads * layer_dt_s = " << max_step_rad()
         << " rad is below the yaw resolution " << yaw_resolution_deg
@@ -269,6 +273,18 @@ void YawPlanner::build_graph(const YawRequest& r, YawPlan& out) {
         if (!(cost[j] < kInf)) continue;
         const double off = angle_diff(bearing, grid_yaw_rad_[static_cast<std::size_t>(j)]);
         if (std::abs(off) > dead_zone) cost[j] += beta * tracking_cost(off);
+      }
+    }
+    // Keep the way ahead in view (Config::flight_view_deg): a ramp over the excess angle, so
+    // that from any yaw the search turns towards the direction of flight.
+    const Eigen::Vector3d& v = layer_v_world_[static_cast<std::size_t>(k)];
+    const double view_limit = deg_to_rad(config_.flight_view_deg);
+    if (config_.flight_view_weight > 0.0 && view_limit < kPi && v.head<2>().norm() > config_.min_speed_mps) {
+      const double heading = heading_of(v.x(), v.y());
+      for (int j = 0; j < N; ++j) {
+        if (!(cost[j] < kInf)) continue;
+        const double off = std::abs(angle_diff(heading, grid_yaw_rad_[static_cast<std::size_t>(j)]));
+        if (off > view_limit) cost[j] += config_.flight_view_weight * (off - view_limit) / (kPi - view_limit);
       }
     }
   }

@@ -80,6 +80,15 @@ struct Config {
   /// FAST-LIO2, so off in baseline().
   bool robust_kernel = true;
   double robust_scale_m = 0.02;       ///< Cauchy scale c [m]
+  /// View-consistent matching map: every map point keeps the direction it was seen from
+  /// (mapping::VoxelMapConfig::view_directions); a point seen from a direction more than 90°
+  /// away does not block an insertion, and a plane whose points were seen from the other side
+  /// of it than the scan point is no match (lio::seen_from_other_side). The two faces
+  /// of a wall thinner than filter_size_map otherwise collapse into the face seen first, and
+  /// scans of the other face register onto it: on maze seed 1 the odometry slid by the wall
+  /// thickness (0.2 m) along a room whose end wall had been seen from behind (RESULTS.md).
+  /// Not part of FAST-LIO2 (its ikd-tree keeps one point per box), so off in baseline().
+  bool view_consistent_map = true;
 
   // --- The paper's additions (switchable) ------------------------------------------------
   bool tilt_calibration = true;        ///< EAROL Eq. (1)–(2): mount roll/pitch from rest
@@ -115,6 +124,7 @@ struct Config {
     adaptive_voxel = on;
     dual_layer_map = on;
     robust_kernel = on;
+    view_consistent_map = on;
   }
 
   /// Everything off: the FAST-LIO2-equivalent baseline (same code).

@@ -53,6 +53,8 @@ struct ScanResult {
   double process_ms = 0.0;       ///< wall time of process_scan [ms]
   DegeneracyResult degeneracy;
   unsigned degenerate_axes = 0;  ///< DegenerateAxis flags (body frame)
+  /// HᵀR⁻¹H of the pose [δp, δθ] at the last iterate (map frame, θ in the IMU frame).
+  Mat6 information = Mat6::Zero();
 };
 
 /// Counters of everything unusual the input did.
@@ -170,6 +172,7 @@ class Odometry {
   std::vector<Vec3> pts_imu_;
   std::vector<double> pts_t_;
   std::vector<Vec3> scan_world_;      ///< map frame, what entered the map
+  std::vector<Vec3> scan_views_;      ///< their view directions (towards the LiDAR), map frame
   std::vector<Vec3> scan_world_out_;  ///< the same in the levelled world frame
   VoxelFilter voxel_filter_;
   double voxel_size_m_ = 0.3;

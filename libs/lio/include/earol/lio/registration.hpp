@@ -26,6 +26,9 @@ struct MatchOptions {
   double range_var_m2 = 4e-4;      ///< σ_r² of the LiDAR range [m²]
   Vec3 lidar_origin_imu = Vec3::Zero();  ///< beam origin, for the range-noise direction
   double robust_scale_m = 0.0;     ///< Cauchy kernel scale c (0: plain least squares) [m]
+  /// Reject planes whose points were seen from the other side than the query
+  /// (seen_from_other_side); needs a map with VoxelMapConfig::view_directions, else ignored.
+  bool view_consistent = false;
 
   static MatchOptions from(const Config& c) {
     MatchOptions o;
@@ -38,6 +41,7 @@ struct MatchOptions {
     o.range_var_m2 = c.range_noise_std_m * c.range_noise_std_m;
     o.lidar_origin_imu = c.T_imu_lidar.translation();
     o.robust_scale_m = c.robust_kernel ? c.robust_scale_m : 0.0;
+    o.view_consistent = c.view_consistent_map;
     return o;
   }
 };
@@ -55,6 +59,14 @@ struct MatchStats {
   int coarse_matches = 0;
   double mean_abs_residual_m = 0.0;
 };
+
+/// True when some of the first `k` neighbours (their views, from a map with
+/// view_directions) were seen from the other side of the plane with `normal` than the query,
+/// seen along `view_query` (from the point towards the sensor): the plane is then the back
+/// face of a thin surface, not the one the query lies on. Grazing views (|cos| < 0.05) count
+/// for neither side.
+bool seen_from_other_side(const Vec3& normal, const Vec3& view_query,
+                          const mapping::NeighborBuffer& neighbors, int k);
 
 /// Linearises the point-to-plane residuals of `p_imu` (IMU frame, deskewed) at state x.
 /// With `research` the planes are searched again in `map` (and in `coarse`, if given, for

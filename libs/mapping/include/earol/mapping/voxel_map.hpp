@@ -29,6 +29,12 @@ struct VoxelMapConfig {
   int max_points_per_voxel = 20;      ///< points kept per voxel; later ones are dropped
   double min_point_spacing_m = 0.05;  ///< a new point closer than this to one already in its
                                       ///< voxel is dropped [m] (0 keeps duplicates)
+  /// Keep, with every point, the direction it was seen from (unit vector towards the sensor),
+  /// so that the two faces of a thin wall stay apart: a point seen from one side neither
+  /// blocks the insertion of, nor answers a query from, a point seen from the other side
+  /// (view directions more than 90° apart). Without it a map spaced coarser than a wall's
+  /// thickness holds only the face seen first, and the other face registers onto it.
+  bool view_directions = false;
 
   /// Throws earol::Error naming the offending field.
   void validate() const;
@@ -42,6 +48,9 @@ inline constexpr int kMaxNeighbors = 32;
 struct NeighborBuffer {
   std::array<Eigen::Vector3d, kMaxNeighbors> points;  ///< world frame [m]
   std::array<double, kMaxNeighbors> sq_dists_m2{};    ///< squared distances to the query [m²]
+  /// With VoxelMapConfig::view_directions: the direction each point was seen from (unit, or
+  /// zero when unknown); untouched otherwise.
+  std::array<Eigen::Vector3f, kMaxNeighbors> views;
   int size = 0;                                       ///< number of valid entries
 
   bool empty() const { return size == 0; }
@@ -57,6 +66,13 @@ class VoxelHashMap {
   /// voxel, or if it is not finite (or absurdly far, beyond ±2^30 voxels). Returns the number
   /// of points stored.
   std::size_t insert(const std::vector<Eigen::Vector3d>& points_world);
+  /// The same with the view direction of every point (unit vector from the point towards the
+  /// sensor, world frame; same size as `points_world`). With `view_directions` on, the spacing
+  /// test only counts points of its voxel seen from a compatible direction (within 90°), and
+  /// the view is stored; without it the views are ignored. `insert(points)` with
+  /// `view_directions` on stores the neutral view (compatible with every query).
+  std::size_t insert(const std::vector<Eigen::Vector3d>& points_world,
+                     const std::vector<Eigen::Vector3d>& views_world);
 
   /// The min(k, n) nearest stored points within `max_dist_m` of `query`, nearest first, in
   /// `out`; returns their number. Exact: every voxel the ball of radius max_dist_m touches is
@@ -65,6 +81,10 @@ class VoxelHashMap {
   /// non-finite query returns 0. Cost: ≤ 8 voxels when max_dist_m ≤ voxel_size_m / 2.
   std::size_t knn(const Eigen::Vector3d& query, int k, double max_dist_m,
                   NeighborBuffer& out) const;
+  /// k-NN among the points seen from a direction within 90° of `view` (unit vector from the
+  /// query towards the sensor); the plain knn() when `view_directions` is off.
+  std::size_t knn(const Eigen::Vector3d& query, const Eigen::Vector3d& view, int k,
+                  double max_dist_m, NeighborBuffer& out) const;
 
   /// Removes every voxel whose centre is farther than `radius_m` from `center` (the LIO's
   /// local map: keeps memory bounded over a long run). Returns the number of voxels removed.
@@ -97,6 +117,10 @@ class VoxelHashMap {
   };
 
   void remove_voxel_at(std::size_t index);
+  std::size_t insert_impl(const std::vector<Eigen::Vector3d>& points_world,
+                          const std::vector<Eigen::Vector3d>* views_world);
+  std::size_t knn_impl(const Eigen::Vector3d& query, const Eigen::Vector3d* view, int k,
+                       double max_dist_m, NeighborBuffer& out) const;
 
   VoxelMapConfig config_;
   double inv_voxel_size_ = 0.0;
@@ -105,6 +129,9 @@ class VoxelHashMap {
   float min_spacing2_ = 0.0f;
   std::vector<Voxel> voxels_;
   std::vector<float> pool_;  ///< offsets from the voxel corner: 3·capacity_ floats per voxel
+  /// View directions (with view_directions): 3·capacity_ per voxel, x[cap], y[cap], z[cap],
+  /// each component ×127 (0, 0, 0 = neutral: compatible with every view).
+  std::vector<std::int8_t> views_;
   VoxelTable<std::uint32_t> index_;  ///< key → index into voxels_
   std::size_t num_points_ = 0;
 };

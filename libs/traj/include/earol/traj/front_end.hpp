@@ -24,6 +24,10 @@ class OccupancyView {
   virtual double resolution_m() const = 0;              ///< cell edge [m]
   virtual Eigen::Vector3d origin_world() const = 0;     ///< min corner of cell (0, 0, 0) [m]
   virtual bool is_free(const Eigen::Vector3i& cell) const = 0;  ///< false outside the grid
+  /// Cost factor ≥ 1 of a step into a free cell (1: plain Euclidean length). A view can make
+  /// some free cells dearer than others, e.g. cells never observed: the search then takes a
+  /// route through unknown space only when the known one is that much longer.
+  virtual double traversal_cost(const Eigen::Vector3i& /*cell*/) const { return 1.0; }
 
   bool in_bounds(const Eigen::Vector3i& cell) const {
     const Eigen::Vector3i dim = dimensions();
@@ -71,7 +75,8 @@ struct SearchResult {
   std::string message;
 };
 
-/// A* with 26-connectivity, Euclidean step costs and the (consistent) Euclidean heuristic
+/// A* with 26-connectivity, step costs Euclidean length × the view's traversal_cost (≥ 1) of
+/// the entered cell, and the (consistent) Euclidean heuristic
 /// scaled by heuristic_weight ≥ 1 (1: optimal paths; w > 1: weighted A*, paths at most w
 /// times longer than optimal, far fewer expansions — the shortening step removes most of the
 /// difference). A start or goal in an occupied cell is snapped to the nearest free cell

@@ -51,6 +51,16 @@ struct Config {
   double dead_zone_deg = 10.0;      ///< ψ_th of EAROL Eq. (T): no tracking cost inside [deg]
   double max_target_age_s = 2.0;    ///< older target estimates are ignored [s]
   double min_speed_mps = 0.3;       ///< differential baseline holds its yaw below this [m/s]
+  /// Flight-direction view (an addition to the paper's cost, off by default): the tilted MID360
+  /// sees the flight altitude only within ±flight_view_deg of the body's forward axis (behind
+  /// it sees the ground only, `MountVisibility::body_elevation_band`), so a yaw facing away
+  /// from the direction of flight leaves the walls ahead unmapped at the altitude flown. While
+  /// the trajectory moves faster than min_speed_mps, a node whose forward axis is more than
+  /// flight_view_deg off the horizontal velocity costs flight_view_weight × the excess over
+  /// (180° − flight_view_deg) in addition to α(1 − H̄) + βT. A weight ≥ α + β makes the view of
+  /// the way ahead dominate exploration and tracking; 0 is the paper's planner.
+  double flight_view_deg = 90.0;
+  double flight_view_weight = 0.0;
 
   /// Number of yaw nodes per layer.
   int yaw_count() const;
