@@ -141,6 +141,14 @@ TEST(LioYaml, ShippedConfigsLoad) {
   EXPECT_FALSE(baseline.lio.bezier_deskew);  // earol: mode: baseline
   EXPECT_FALSE(baseline.lio.degeneracy_damping);
   EXPECT_FALSE(baseline.lio.robust_kernel);  // every addition, including the Cauchy kernel
+  EXPECT_FALSE(baseline.lio.view_consistent_map);
+}
+
+TEST(LioYaml, TheViewConsistentMapIsAKey) {
+  const LioRunConfig rc =
+      load_lio_config(write_temp("view", "earol:\n  view_consistent_map: false\n"), LioRunConfig{});
+  EXPECT_FALSE(rc.lio.view_consistent_map);
+  EXPECT_TRUE(rc.lio.robust_kernel);  // the others keep their defaults
 }
 
 /// A file that must be rejected: its text, the line and the key the message must name.

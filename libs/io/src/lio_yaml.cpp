@@ -55,6 +55,7 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   EAROL_LIO_KEY(min_matches);
   EAROL_LIO_KEY(robust_kernel);
   EAROL_LIO_KEY(robust_scale_m);
+  EAROL_LIO_KEY(view_consistent_map);
   EAROL_LIO_KEY(tilt_calibration);
   EAROL_LIO_KEY(tilt_lowpass_alpha);
   EAROL_LIO_KEY(tilt_online_refine);
