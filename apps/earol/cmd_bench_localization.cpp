@@ -51,9 +51,11 @@ void disable_part(lio::Config& c, const std::string& part) {
     c.dual_layer_map = false;
   } else if (part == "robust") {
     c.robust_kernel = false;
+  } else if (part == "view") {
+    c.view_consistent_map = false;
   } else {
     throw Error("--disable: unknown part '" + part +
-                "' (tilt, bezier, mahalanobis, degeneracy, adaptive_voxel, dual_layer, robust)");
+                "' (tilt, bezier, mahalanobis, degeneracy, adaptive_voxel, dual_layer, robust, view)");
   }
 }
 
@@ -222,7 +224,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
                   "remove returns above this height (default: the world's; 0 = off)");
   cmd->add_option("--disable", o->disable,
                   "comma list of additions to switch off (tilt, bezier, mahalanobis, degeneracy, "
-                  "adaptive_voxel, dual_layer, robust): ablation");
+                  "adaptive_voxel, dual_layer, robust, view): ablation");
   cmd->add_option("--config", o->config, "LIO YAML applied on top of the mode (config/lio/*.yaml)");
   cmd->add_option("--duration-s", o->duration_s, "stop the recording after this long (0 = whole path)");
   cmd->add_option("--laps", o->laps,
