@@ -30,6 +30,7 @@ nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s
   j["controller"] = cfg.controller;
   j["yaw_mode"] = cfg.yaw_mode;
   j["estimator"] = cfg.estimator;
+  j["goal_in_known_free"] = cfg.goal_in_known_free;
   j["success"] = s.success;
   j["interrupted"] = s.interrupted;
   j["end_reason"] = s.end_reason;
@@ -139,13 +140,21 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--imu-gap-at", cfg->imu_gap_at_s, "inject an IMU gap at this time [s]");
   cmd->add_option("--lidar-dropout-s", cfg->lidar_dropout_s, "length of the injected LiDAR dropout [s]")->capture_default_str();
   cmd->add_option("--imu-gap-s", cfg->imu_gap_s, "length of the injected IMU gap [s]")->capture_default_str();
+  auto known_free = std::make_shared<std::string>("auto");
+  cmd->add_option("--goal-in-known-free", *known_free,
+                  "on | off | auto: local goal only in observed space (auto: on except outdoor)")
+      ->capture_default_str();
   cmd->add_flag("--no-plots", *no_plots, "skip the PNG plots");
-  cmd->callback([&runner, cfg, out, platform, no_plots] {
-    runner.run = [cfg, out, platform, no_plots] {
+  cmd->callback([&runner, cfg, out, platform, no_plots, known_free] {
+    runner.run = [cfg, out, platform, no_plots, known_free] {
       if (!platform->empty()) cfg->vehicle = io::load_vehicle_config(*platform);
       if (cfg->world == "outdoor" && cfg->cruise_speed_mps == FlightStackConfig{}.cruise_speed_mps) {
         cfg->cruise_speed_mps = 2.0;  // per-world default: the 60 m site is flown faster
       }
+      if (*known_free != "auto" && *known_free != "on" && *known_free != "off") {
+        throw Error("--goal-in-known-free: expected on, off or auto, got '" + *known_free + "'");
+      }
+      cfg->goal_in_known_free = *known_free == "auto" ? cfg->world != "outdoor" : *known_free == "on";
       cfg->validate();
       std::filesystem::create_directories(*out);
       std::signal(SIGINT, on_sigint);

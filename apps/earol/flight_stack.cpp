@@ -259,7 +259,7 @@ struct LocalGoal {
 LocalGoal local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& lo,
                              const Eigen::Vector3d& hi, const mapping::OccupancyGrid& grid,
                              const yaw::MountVisibility& mount, const Eigen::Vector3d& p_body_world,
-                             double yaw_rad, double near_m, double stop_margin_m) {
+                             double yaw_rad, double near_m, double stop_margin_m, bool stop_at_unknown) {
   auto known_free = [&](const Eigen::Vector3d& q) {
     const mapping::CellState state = grid.state(q);
     if (state != mapping::CellState::kUnknown) return state == mapping::CellState::kFree;
@@ -291,7 +291,7 @@ LocalGoal local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eig
         stop = true;
         break;
       }
-      if (s > near_m && !known_free(q)) {
+      if (stop_at_unknown && s > near_m && !known_free(q)) {
         out.limited_by_unknown = true;
         stop = true;
         break;
@@ -459,7 +459,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       else break;
     }
     yaw_cfg.flight_view_deg = std::max(limit_deg, 45.0);
-    yaw_cfg.flight_view_weight = std::getenv("EAROL_NO_FV") ? 0.0 : 1.0;
+    yaw_cfg.flight_view_weight = 1.0;
   }
   yaw::YawPlanner yaw_planner(yaw_cfg);
 
@@ -842,7 +842,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         // corners the route itself avoided.
         const LocalGoal local = route.path.size() >= 2
                                     ? local_goal_on_path(route.path, lo, hi, local_grid, mount_visibility, p_est,
-                                                         yaw_est, kBlindM, kStopMarginM)
+                                                         yaw_est, kBlindM, kStopMarginM, cfg.goal_in_known_free)
                                     : LocalGoal{goals[goal_index], 0.0, false};
         const Eigen::Vector3d goal = local.p_world;
         traj::PlanResult next = have_plan ? planner.replan(start, tau, plan, goal, esdf, route_view)

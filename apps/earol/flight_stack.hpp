@@ -30,6 +30,12 @@ struct FlightStackConfig {
   std::string yaw_mode = "perception";  ///< perception | differential
   std::string estimator = "lio";     ///< lio | truth (truth: debugging only, reported)
   double cruise_speed_mps = 1.0;     ///< planner's v_max [m/s]
+  /// The local goal stops short of the first space along the route that is neither observed
+  /// free nor in the sensor's view right now, so the vehicle never commits to space it has not
+  /// seen (a wall behind a maze corner). Over open terrain, where beams into the air return
+  /// nothing and carve no free space, it holds the vehicle back: `earol sim` turns it off for
+  /// `outdoor` (per-world default) and the route then ends at the local map's edge.
+  bool goal_in_known_free = true;
   double max_accel_mps2 = 2.0;       ///< planner's a_max [m/s²]
   double rest_s = 2.0;               ///< on the ground before take-off (odometry init) [s]
   double max_time_s = 240.0;         ///< give up after this much simulated time [s]

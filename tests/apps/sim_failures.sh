@@ -9,9 +9,10 @@ rm -rf "$out"
   --lidar-dropout-at 6 --imu-gap-at 11
 code=$?
 if [ "$code" != 0 ] && [ "$code" != 1 ]; then echo "earol sim exited with $code"; exit 1; fi
-/usr/bin/python3 - "$out/summary.json" <<'PY'
+/usr/bin/python3 - "$out/summary.json" "$out/trajectory_true.tum" <<'PY'
 import json, math, sys
 s = json.load(open(sys.argv[1]))
+truth = [[float(v) for v in line.split()] for line in open(sys.argv[2]) if line.strip()]
 events = [e["what"] for e in s["events"]]
 times = {e["what"]: e["t_s"] for e in s["events"]}
 def first(prefix):
@@ -33,6 +34,13 @@ t_gap = first("injected: IMU gap")
 assert 11.0 <= t_gap < 11.01, t_gap
 first("odometry: IMU gap")
 first("watchdog: odometry state not advancing")
+# While the IMU is out (0.3 s) the watchdog levels the vehicle and carries its weight on dead
+# reckoning: the true altitude over the gap (10 Hz poses) stays within 0.1 m of its value at
+# the start of the gap (holding the last command instead keeps a manoeuvre's thrust and tilt).
+z_gap = [p[3] for p in truth if t_gap - 0.05 <= p[0] <= t_gap + 0.35]
+assert len(z_gap) >= 3, z_gap
+assert max(abs(z - z_gap[0]) for z in z_gap) < 0.1, f"altitude over the IMU gap: {z_gap}"
+print("altitude over the IMU gap:", " ".join(f"{z:.3f}" for z in z_gap))
 resumes = [e["t_s"] for e in s["events"] if e["what"].startswith("fsm: hover -> mission")]
 assert any(r > t_back for r in resumes), f"mission not resumed after the dropout: {resumes}"
 fi = s["failure_injection"]

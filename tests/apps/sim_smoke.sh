@@ -10,7 +10,7 @@ if [ "$code" != 0 ] && [ "$code" != 1 ]; then echo "earol sim exited with $code"
 for f in summary.json trajectory_estimated.tum trajectory_true.tum; do
   [ -s "$out/$f" ] || { echo "missing $out/$f"; exit 1; }
 done
-/usr/bin/python3 - "$out/summary.json" <<'PY'
+/usr/bin/python3 - "$out/summary.json" <<'PY' || exit 1
 import json, sys
 s = json.load(open(sys.argv[1]))
 need = ["success", "collisions", "min_clearance_m", "ate_rmse_m", "z_drift_max_m",
@@ -21,5 +21,12 @@ assert s["collisions"] == 0, f"collisions: {s['collisions']}"
 assert s["sim_time_s"] > 11.0, f"stopped early at {s['sim_time_s']} s: {s['end_reason']}"
 assert any("takeoff" in e["what"] for e in s["events"]), "never took off"
 assert s["ate_rmse_m"] < 0.5, f"ate {s['ate_rmse_m']}"
+assert s["goal_in_known_free"] is True, "maze default: local goals in observed space"
 print("ok:", {k: s[k] for k in need if k != "time_per_module"})
 PY
+# A bad value of an option is a one-line error (exit code 2), before any flight.
+msg=$("$exe" sim --world maze --out "$out.bad" --goal-in-known-free maybe 2>&1)
+code=$?
+[ "$code" = 2 ] || { echo "bad --goal-in-known-free: exit code $code, expected 2"; exit 1; }
+echo "$msg" | grep -q "goal-in-known-free" || { echo "error does not name the option: $msg"; exit 1; }
+
