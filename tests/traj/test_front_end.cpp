@@ -67,18 +67,28 @@ double dijkstra_cost(const TestGrid& g, const Eigen::Vector3i& s, const Eigen::V
   return dist[g.idx(t)];
 }
 
+// A random 14 × 12 × 3 grid of 0.5 m cells, blocked with p_blocked; with p_dear > 0, cells
+// cost 3 with that probability (else 1). Start (0, 0, 1) and goal (13, 11, 1) are free.
+TestGrid random_grid(std::mt19937& rng, double p_blocked, double p_dear) {
+  std::bernoulli_distribution blocked(p_blocked), dear(p_dear);
+  TestGrid g(Eigen::Vector3i(14, 12, 3), 0.5);
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 12; ++y)
+      for (int x = 0; x < 14; ++x) {
+        g.set({x, y, z}, !blocked(rng));
+        if (p_dear > 0.0) g.set_cost({x, y, z}, dear(rng) ? 3.0 : 1.0);
+      }
+  g.set({0, 0, 1}, true);
+  g.set({13, 11, 1}, true);
+  return g;
+}
+
 TEST(AStar, MatchesBruteForceDijkstraOnRandomGrids) {
   std::mt19937 rng(42);
-  std::bernoulli_distribution blocked(0.3);
   int compared = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    TestGrid g(Eigen::Vector3i(14, 12, 3), 0.5);
-    for (int z = 0; z < 3; ++z)
-      for (int y = 0; y < 12; ++y)
-        for (int x = 0; x < 14; ++x) g.set({x, y, z}, !blocked(rng));
+    const TestGrid g = random_grid(rng, 0.3, 0.0);
     const Eigen::Vector3i s(0, 0, 1), t(13, 11, 1);
-    g.set(s, true);
-    g.set(t, true);
     const double ref = dijkstra_cost(g, s, t);
     const SearchResult r = astar_search(g, g.center_of(s), g.center_of(t), 1000000, 0);
     if (std::isinf(ref)) {
@@ -107,19 +117,10 @@ double weighted_cost(const TestGrid& g, const std::vector<Eigen::Vector3d>& path
 
 TEST(AStar, TraversalCostsMatchBruteForceDijkstra) {
   std::mt19937 rng(7);
-  std::bernoulli_distribution blocked(0.2), dear(0.4);
   int compared = 0, detours = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    TestGrid g(Eigen::Vector3i(14, 12, 3), 0.5);
-    for (int z = 0; z < 3; ++z)
-      for (int y = 0; y < 12; ++y)
-        for (int x = 0; x < 14; ++x) {
-          g.set({x, y, z}, !blocked(rng));
-          g.set_cost({x, y, z}, dear(rng) ? 3.0 : 1.0);
-        }
+    const TestGrid g = random_grid(rng, 0.2, 0.4);
     const Eigen::Vector3i s(0, 0, 1), t(13, 11, 1);
-    g.set(s, true);
-    g.set(t, true);
     const double ref = dijkstra_cost(g, s, t);
     const SearchResult r = astar_search(g, g.center_of(s), g.center_of(t), 1000000, 0);
     if (std::isinf(ref)) {
