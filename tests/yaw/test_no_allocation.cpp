@@ -2,24 +2,10 @@
 // This executable replaces the global operator new to count allocations.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
+#include "common/allocation_counter.hpp"
 #include "earol/yaw/yaw_planner.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -32,9 +18,9 @@ class Ripple final : public earol::yaw::SectorEntropySource {
 };
 
 TEST(NoAllocation, TheCounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = earol::test::allocation_count();
   auto* v = new std::vector<int>(100);
-  EXPECT_GE(g_allocations.load() - before, 2);  // the vector and its storage
+  EXPECT_GE(earol::test::allocation_count() - before, 2);  // the vector and its storage
   delete v;
 }
 
@@ -61,14 +47,14 @@ TEST(NoAllocation, SteadyStatePlanningDoesNotAllocate) {
       earol::yaw::YawPlan plan;
       planner.plan(req, plan);  // grows the buffers
       ASSERT_EQ(plan.status, earol::yaw::YawPlan::Status::kOk);
-      const long before = g_allocations.load();
+      const long before = earol::test::allocation_count();
       for (int step = 1; step <= 20; ++step) {
         req.t_now_s = 0.1 * step;
         req.yaw_rad = plan.sample(req.t_now_s).yaw_rad;
         req.yaw_rate_rads = plan.sample(req.t_now_s).yaw_rate_rads;
         planner.plan(req, plan);
       }
-      EXPECT_EQ(g_allocations.load() - before, 0) << earol::yaw::to_string(mode);
+      EXPECT_EQ(earol::test::allocation_count() - before, 0) << earol::yaw::to_string(mode);
       EXPECT_EQ(plan.status, earol::yaw::YawPlan::Status::kOk);
     }
   }
