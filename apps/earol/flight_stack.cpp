@@ -253,7 +253,6 @@ class GlobalGridView final : public traj::OccupancyView {
 /// `near_m` of the start may be unknown (the sensor's blind zone around the airframe).
 struct LocalGoal {
   Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
-  double known_free_m = 0.0;  ///< length of the observed-free prefix of the path [m]
   bool limited_by_unknown = false;
 };
 LocalGoal local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& lo,
@@ -300,7 +299,6 @@ LocalGoal local_goal_on_path(const std::vector<Eigen::Vector3d>& path, const Eig
       walked.push_back(q);
     }
   }
-  out.known_free_m = s;
   // Back off along the walked points by the stop margin (only when unknown space limited it:
   // the box edge is not an obstacle).
   double back = out.limited_by_unknown ? stop_margin_m : 0.0;
@@ -843,7 +841,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         const LocalGoal local = route.path.size() >= 2
                                     ? local_goal_on_path(route.path, lo, hi, local_grid, mount_visibility, p_est,
                                                          yaw_est, kBlindM, kStopMarginM, cfg.goal_in_known_free)
-                                    : LocalGoal{goals[goal_index], 0.0, false};
+                                    : LocalGoal{goals[goal_index], false};
         const Eigen::Vector3d goal = local.p_world;
         traj::PlanResult next = have_plan ? planner.replan(start, tau, plan, goal, esdf, route_view)
                                           : planner.plan(start, goal, esdf, route_view);
