@@ -196,7 +196,7 @@ class GlobalGridView final : public traj::OccupancyView {
  public:
   GlobalGridView(const mapping::OccupancyGrid& grid, double z_min_m, double z_max_m, double inflation_m,
                  double unknown_cost)
-      : grid_(grid), res_(grid.resolution()), unknown_cost_(unknown_cost) {
+      : res_(grid.resolution()), unknown_cost_(unknown_cost) {
     const Eigen::Vector3d wmin = grid.window_min_world();
     z0_ = static_cast<int>(std::floor((z_min_m - wmin.z()) / res_));
     const int z1 = static_cast<int>(std::ceil((z_max_m - wmin.z()) / res_));
@@ -204,14 +204,32 @@ class GlobalGridView final : public traj::OccupancyView {
     dim_ = Eigen::Vector3i(grid.size_cells().x(), grid.size_cells().y(),
                            std::max(1, std::min(z1, grid.size_cells().z()) - z0_));
     origin_ = wmin + Eigen::Vector3d(0, 0, z0_ * res_);
-    // Cells whose centre lies within inflation_m of the cell's centre (metric, not rounded up
-    // to whole cells: at 0.2 m a ⌈r/res⌉ ball closes a 1.6 m corridor at its fixtures).
+    // A cell is blocked when an occupied cell lies within inflation_m of it, centre to centre
+    // (metric, not rounded up to whole cells: at 0.2 m a ⌈r/res⌉ ball closes a 1.6 m corridor
+    // at its fixtures). The band is dilated once here, from the occupied cells, so that the
+    // search's many free-cell queries are one lookup each.
     const int r = static_cast<int>(std::ceil(inflation_m / res_));
+    std::vector<Eigen::Vector3i> ball;
     for (int dz = -r; dz <= r; ++dz)
       for (int dy = -r; dy <= r; ++dy)
         for (int dx = -r; dx <= r; ++dx) {
           if ((dx * dx + dy * dy + dz * dz) * res_ * res_ <= inflation_m * inflation_m + 1e-9) {
-            offsets_.emplace_back(dx, dy, dz);
+            ball.emplace_back(dx, dy, dz);
+          }
+        }
+    cells_.assign(static_cast<std::size_t>(dim_.prod()), kFree);
+    const Eigen::Vector3i& n = grid.size_cells();
+    for (int k = std::max(0, z0_ - r); k < std::min(n.z(), z0_ + dim_.z() + r); ++k)
+      for (int j = 0; j < n.y(); ++j)
+        for (int i = 0; i < n.x(); ++i) {
+          const mapping::CellState state = grid.state_local(i, j, k);
+          const Eigen::Vector3i o(i, j, k - z0_);  // the cell in band cells
+          const bool in_band = o.z() >= 0 && o.z() < dim_.z();
+          if (state == mapping::CellState::kUnknown && in_band) cells_[index(o)] |= kUnknown;
+          if (state != mapping::CellState::kOccupied) continue;
+          for (const Eigen::Vector3i& d : ball) {
+            const Eigen::Vector3i c = o - d;
+            if ((c.array() >= 0).all() && (c.array() < dim_.array()).all()) cells_[index(c)] |= kBlocked;
           }
         }
   }
@@ -220,23 +238,26 @@ class GlobalGridView final : public traj::OccupancyView {
   Eigen::Vector3d origin_world() const override { return origin_; }
   bool is_free(const Eigen::Vector3i& cell) const override {
     if ((cell.array() < 0).any() || (cell.array() >= dim_.array()).any()) return false;
-    const Eigen::Vector3i g = grid_.window_min_index() + Eigen::Vector3i(cell.x(), cell.y(), cell.z() + z0_);
-    for (const Eigen::Vector3i& d : offsets_) {
-      if (grid_.state_at(g + d) == mapping::CellState::kOccupied) return false;
-    }
-    return true;
+    return (cells_[index(cell)] & kBlocked) == 0;
   }
   double traversal_cost(const Eigen::Vector3i& cell) const override {
-    const Eigen::Vector3i g = grid_.window_min_index() + Eigen::Vector3i(cell.x(), cell.y(), cell.z() + z0_);
-    return grid_.state_at(g) == mapping::CellState::kUnknown ? unknown_cost_ : 1.0;
+    if ((cell.array() < 0).any() || (cell.array() >= dim_.array()).any()) return unknown_cost_;
+    return (cells_[index(cell)] & kUnknown) != 0 ? unknown_cost_ : 1.0;
   }
 
  private:
-  const mapping::OccupancyGrid& grid_;
   double res_;
   double unknown_cost_;
   int z0_ = 0;
-  std::vector<Eigen::Vector3i> offsets_;  // the inflation ball
+  std::size_t index(const Eigen::Vector3i& c) const {
+    return static_cast<std::size_t>(c.x()) +
+           static_cast<std::size_t>(dim_.x()) * (static_cast<std::size_t>(c.y()) +
+                                                 static_cast<std::size_t>(dim_.y()) * static_cast<std::size_t>(c.z()));
+  }
+  // Per band cell, flags: unknown (never observed), blocked (an occupied cell within the
+  // inflation); neither = observed free.
+  static constexpr std::uint8_t kFree = 0, kUnknown = 1, kBlocked = 2;
+  std::vector<std::uint8_t> cells_;
   Eigen::Vector3i dim_;
   Eigen::Vector3d origin_;
 };
@@ -440,6 +461,10 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   // errors (a few cm each) plus margin; the search keeps the route this far from walls too.
   traj_cfg.clearance_m = vehicle.platform.collision_radius_m + 0.3;
   traj_cfg.search_inflation_m = vehicle.platform.collision_radius_m + 0.15;
+  // D is a soft penalty: a warm-started replan can settle with a corner inside the airframe
+  // radius (outdoor seed 1 cut a building corner at 0.11 m). Such a solution is rejected, and
+  // replan() then plans afresh from the search.
+  traj_cfg.collision_distance_m = vehicle.platform.collision_radius_m;
   const traj::TrajectoryOptimizer planner(traj_cfg);
 
   yaw::Config yaw_cfg;
@@ -496,6 +521,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   const double ceiling_z_m = goals.front().z() + traj_cfg.clearance_m + 0.1;  // virtual ceiling [m]
   traj::PlanResult plan;          // current trajectory of the mission (time base: sim clock)
   bool have_plan = false;
+  bool replan_now = false;        // a new goal: replan at the next control step
   Trajectory hold_traj;           // takeoff / hover / land reference
   nmpc::YawProfile yaw_profile = nmpc::constant_yaw(info.start_yaw_rad);
   yaw::YawPlan yaw_plan;
@@ -818,7 +844,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
                                   out.mode == nmpc::FlightMode::kSearch;
 
       // Replanning at 5 Hz while on the mission (front end + MINCO, warm-started).
-      if (flying_mission && (step % kReplanEvery == 0 || !have_plan)) {
+      if (flying_mission && (step % kReplanEvery == 0 || !have_plan || replan_now)) {
+        replan_now = false;
         ScopedTimer timer(summary.timing["planner"]);
         const double tau = have_plan ? t - plan.trajectory.start_time_s() : 0.0;
         const Eigen::Vector3d v0 = have_plan ? plan.trajectory.velocity(tau) : Eigen::Vector3d::Zero();
@@ -862,7 +889,10 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           event(t, "goal " + std::to_string(goal_index + 1) + " reached");
           if (goal_index + 1 < goals.size()) {
             ++goal_index;
-            have_plan = false;
+            // Keep flying the current plan (it ends at rest on the goal just reached) until
+            // the next step plans from its state towards the new goal: dropping it would leave
+            // the controller on the take-off reference for a step.
+            replan_now = true;
           } else {
             mission_complete = true;
             // Track and Search have no "mission complete" row: land from there directly.

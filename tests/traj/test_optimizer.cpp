@@ -140,6 +140,59 @@ TEST(TrajectoryOptimizer, InfeasibleRequestsReturnAStatus) {
   EXPECT_FALSE(r.message.empty());
 }
 
+// J_o is soft: a solution may pass closer than D. collision_distance_m turns a pass closer than
+// the airframe radius into kCollision. A straight path (collinear, fixed waypoints) runs
+// parallel to a box face 0.15 m away, so its closest approach is 0.15 m in closed form.
+TEST(TrajectoryOptimizer, RejectsSolutionsCloserThanTheCollisionDistance) {
+  PrimitiveField field({-1, -3, 0}, {7, 3, 2});
+  field.add(Box{{1.0, 0.15, 0.0}, {5.0, 1.0, 2.0}});
+  Eigen::Matrix3Xd Q(3, 2);
+  Q << 2, 4,  //
+      0, 0,   //
+      1, 1;
+  const Eigen::VectorXd T = Eigen::VectorXd::Constant(3, 2.0);
+  KinematicState start, goal;
+  start.p_world = {0, 0, 1};
+  goal.p_world = {6, 0, 1};
+  const auto solve = [&](double collision_distance_m) {
+    Config cfg;
+    cfg.collision_distance_m = collision_distance_m;
+    return TrajectoryOptimizer(cfg).optimize(start, goal, Q, T, &field, false);
+  };
+  const PlanResult lenient = solve(0.0);
+  ASSERT_EQ(lenient.status, Status::kSuccess) << lenient.message;
+  EXPECT_NEAR(inspect_trajectory(lenient.trajectory, 0.001, &field).min_distance_m, 0.15, 1e-3);
+  EXPECT_EQ(solve(0.10).status, Status::kSuccess);
+  const PlanResult strict = solve(0.25);
+  EXPECT_EQ(strict.status, Status::kCollision);
+  EXPECT_NE(strict.message.find("limit 0.25"), std::string::npos) << strict.message;
+
+  // A start already 0.10 m from a wall may leave it: the path runs straight away from the face.
+  PrimitiveField wall({-1, -3, 0}, {7, 3, 2});
+  wall.add(Box{{-1.0, -3.0, 0.0}, {-0.1, 3.0, 2.0}});
+  Config cfg;
+  cfg.collision_distance_m = 0.25;
+  const PlanResult away = TrajectoryOptimizer(cfg).optimize(start, goal, Q, T, &wall, false);
+  EXPECT_EQ(away.status, Status::kSuccess) << away.message;
+  // … but not come closer than it started: from 0.10 m off one wall to 0.05 m off another.
+  PrimitiveField walls({-1, -3, 0}, {7, 3, 2});
+  walls.add(Box{{-1.0, -3.0, 0.0}, {-0.05, 3.0, 2.0}});
+  walls.add(Box{{6.1, -3.0, 0.0}, {7.0, 3.0, 2.0}});
+  KinematicState near = start, nearer = goal;
+  near.p_world = {6.0, 0.0, 1.0};
+  nearer.p_world = {0.0, 0.0, 1.0};
+  Eigen::Matrix3Xd Q_back(3, 2);
+  Q_back << 4, 2,  //
+      0, 0,        //
+      1, 1;
+  const PlanResult back = TrajectoryOptimizer(cfg).optimize(near, nearer, Q_back, T, &walls, false);
+  EXPECT_EQ(back.status, Status::kCollision) << back.message;
+
+  Config bad;
+  bad.collision_distance_m = -0.1;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 TEST(TrajectoryOptimizer, ReplansFromMidTrajectoryStateWithWarmStart) {
   Config cfg;
   const TrajectoryOptimizer opt(cfg);

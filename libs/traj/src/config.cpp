@@ -17,6 +17,8 @@ void Config::validate() const {
   EAROL_CHECK(positive(max_jerk_mps3),
               "traj.max_jerk_mps3 must be positive, got " << max_jerk_mps3);
   EAROL_CHECK(non_negative(clearance_m), "traj.clearance_m must be >= 0, got " << clearance_m);
+  EAROL_CHECK(non_negative(collision_distance_m),
+              "traj.collision_distance_m must be >= 0, got " << collision_distance_m);
   EAROL_CHECK(non_negative(weight_smoothness) && non_negative(weight_time) &&
                   non_negative(weight_velocity) && non_negative(weight_acceleration) &&
                   non_negative(weight_jerk) && non_negative(weight_obstacle),

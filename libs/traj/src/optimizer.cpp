@@ -185,12 +185,17 @@ PlanResult TrajectoryOptimizer::optimize(const KinematicState& start, const Kine
   r.message = "solver " + to_string(r.solver_status) + " after " +
               std::to_string(r.iterations) + " iterations (" + r.message + ")";
   if (field != nullptr) {
+    // A start already inside the collision distance (the vehicle is there) may only move away.
+    double limit = cfg_.collision_distance_m;
+    if (field->contains(start.p_world)) limit = std::min(limit, field->distance(start.p_world));
     const int n = static_cast<int>(std::ceil(r.trajectory.duration() / kCheckDt));
     for (int k = 0; k <= n; ++k) {
       const Eigen::Vector3d p = r.trajectory.position(std::min(k * kCheckDt, r.trajectory.duration()));
-      if (field->contains(p) && field->distance(p) <= 0.0) {
+      const double d = field->contains(p) ? field->distance(p) : std::numeric_limits<double>::infinity();
+      if (d <= 0.0 || d < limit) {
         r.status = Status::kCollision;
-        r.message += "; the trajectory touches an obstacle at t = " +
+        r.message += "; the trajectory comes within " + std::to_string(d) +
+                     " m of an obstacle (limit " + std::to_string(limit) + " m) at t = " +
                      std::to_string(k * kCheckDt) + " s";
         break;
       }

@@ -40,6 +40,10 @@ struct Config {
 
   // Obstacle penalty (EAROL Eq. J_o).
   double clearance_m = 0.4;  ///< D: distance below which J_o penalises [m]
+  /// A solution that comes this close to an obstacle (or closer) is rejected with
+  /// Status::kCollision [m]. J_o is a soft penalty, so an optimum can sit inside D; with a
+  /// field of distances to the raw map, set this to the airframe's collision radius.
+  double collision_distance_m = 0.0;
 
   // Weights λ_i of the cost Σ λ_i J_i (EAROL Eq. min Σλ_i J_i).
   double weight_smoothness = 1.0;  ///< λ_s on J_s = ∫‖p^{(s)}‖² [m²/s^{2s−1}]
