@@ -42,6 +42,7 @@ nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s
   j["sim_time_s"] = s.sim_time_s;
   j["wall_time_s"] = s.wall_time_s;
   j["path_length_m"] = s.path_length_m;
+  j["max_body_rate_rads"] = s.max_body_rate_rads;
   j["goals_reached"] = s.goals_reached;
   j["goals_total"] = s.goals_total;
   j["replans"] = s.replans;

@@ -1,5 +1,6 @@
 // The closed-loop flight stack: wiring only (see flight_stack.hpp).
 #include "flight_stack.hpp"
+#include "lio_run.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -111,14 +112,11 @@ sim::GroundTarget make_target(const sim::World& world, std::uint64_t seed) {
   return sim::GroundTarget::random_loop(Eigen::Vector2d(s.x() + 8.0, s.y() + 8.0), 4.0, seed, tc);
 }
 
-/// The odometry's configuration from the vehicle description (extrinsics and noise).
+/// The odometry's configuration: the one `earol lio` and `bench localization` run (earol
+/// mode, the vehicle's extrinsics, blind radius, range noise and IMU noise densities), started
+/// at the mission's yaw.
 lio::Config lio_config_for(const VehicleConfig& vehicle, double initial_yaw_rad) {
-  lio::Config c = lio::Config::earol();
-  c.T_body_imu = vehicle.lidar.T_body_imu();
-  c.T_imu_lidar = vehicle.lidar.T_lidar_imu().inverse();
-  c.blind_m = vehicle.lidar.blind_radius_m;
-  c.max_range_m = vehicle.lidar.max_range_m;
-  c.range_noise_std_m = vehicle.lidar.range_noise_std_m;
+  lio::Config c = lio_config_for_mode(vehicle, "earol");
   c.initial_yaw_rad = initial_yaw_rad;
   return c;
 }
@@ -961,6 +959,10 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       break;
     }
     summary.path_length_m += (after.p_world - last_p).norm();
+    if (fsm.mode() == nmpc::FlightMode::kMission || fsm.mode() == nmpc::FlightMode::kTrack ||
+        fsm.mode() == nmpc::FlightMode::kSearch) {
+      summary.max_body_rate_rads = std::max(summary.max_body_rate_rads, after.omega_body.norm());
+    }
     last_p = after.p_world;
     if (!after.on_ground && after.p_world.z() > ground_z + 0.3) {
       const double c = clearance_to_obstacles(world, after.p_world, t, vehicle.platform.collision_radius_m);

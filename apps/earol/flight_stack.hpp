@@ -79,6 +79,7 @@ struct FlightSummary {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   double path_length_m = 0.0;
+  double max_body_rate_rads = 0.0;  ///< max |ω| of the true vehicle on the mission (not take-off or landing)
   int goals_reached = 0;
   int goals_total = 0;
   int replans = 0;
