@@ -959,11 +959,11 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       break;
     }
     summary.path_length_m += (after.p_world - last_p).norm();
+    last_p = after.p_world;
     if (fsm.mode() == nmpc::FlightMode::kMission || fsm.mode() == nmpc::FlightMode::kTrack ||
         fsm.mode() == nmpc::FlightMode::kSearch) {
       summary.max_body_rate_rads = std::max(summary.max_body_rate_rads, after.omega_body.norm());
     }
-    last_p = after.p_world;
     if (!after.on_ground && after.p_world.z() > ground_z + 0.3) {
       const double c = clearance_to_obstacles(world, after.p_world, t, vehicle.platform.collision_radius_m);
       min_clearance = std::min(min_clearance, c);
