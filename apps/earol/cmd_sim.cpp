@@ -56,6 +56,7 @@ nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s
     j["tracking_steps"] = s.tracking_steps;
     j["tracking_visible_pct"] = s.tracking_visible_pct;
     j["ring_detected_pct"] = s.ring_detected_pct;
+    j["ring_false_detection_pct"] = s.ring_false_detection_pct;
   }
   j["final_global_entropy_bits"] = s.final_global_entropy_bits;
   j["mean_global_entropy_bits"] = s.mean_global_entropy_bits;

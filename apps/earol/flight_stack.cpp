@@ -534,7 +534,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   Eigen::Vector3d last_p = quad.state().p_world;
   yaw::TrackingMetrics tracking_metrics;
   const yaw::MountVisibility mount_visibility(vehicle.lidar);
-  int ring_frames = 0, ring_detections = 0;
+  int ring_frames = 0, ring_detections = 0, ring_false_detections = 0;
+  constexpr double kRingHoleClearM = 0.3;  // the centre's least distance to a surface [m]
+  constexpr double kRingHeightTolM = 0.3;  // |centre height − the ring's nominal height| [m]
   // Failure injection and its watchdogs (events in the summary).
   double last_lidar_update_s = -1.0;  // end stamp of the last scan the odometry registered
   bool lidar_stale = false, odometry_stale = false;
@@ -703,9 +705,24 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         if (target) {
           ScopedTimer timer(summary.timing["tracking"]);
           const auto roi = ring_tracker.region_of_interest(t);
-          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi);
+          tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi);
+          // Detections the target cannot be are dropped before the tracker (maze track seed 1:
+          // 132 of 133 detections were clutter). The ring rides at a known height on its
+          // vehicle, and it has a hole: its centre lies about a radius (0.485 m) from the
+          // nearest occupied cell. Circles fitted to box edges, the floor, pillars or the
+          // MID360's scan curves on a wall are at other heights or centred on a surface.
+          const double ring_z = ground_z + target->config().ring_center_height_m;
+          const auto on_surface = [&](const tracking::RingDetection& r) {
+            return std::abs(r.center_world.z() - ring_z) > kRingHeightTolM ||
+                   (esdf.contains(r.center_world) && esdf.distance(r.center_world) < kRingHoleClearM);
+          };
+          det.rings.erase(std::remove_if(det.rings.begin(), det.rings.end(), on_surface), det.rings.end());
+          if (det.rings.empty() && det.detected()) det.status = tracking::RingDetectionResult::Status::kNoRing;
           ++ring_frames;
-          if (det.status == tracking::RingDetectionResult::Status::kDetected) ++ring_detections;
+          if (det.detected()) {
+            ++ring_detections;
+            if ((det.rings.front().center_world - target->ring_center_world(t)).norm() > 0.5) ++ring_false_detections;
+          }
           ring_tracker.update(t, det);
           // Keep the last confirmed estimate: the yaw planner predicts it forward and drops it
           // itself once it is older than its max_target_age_s.
@@ -999,6 +1016,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   summary.tracking_mean_deg = rad_to_deg(tracking_metrics.mean_rad());
   summary.tracking_visible_pct = 100.0 * tracking_metrics.visible_fraction();
   if (ring_frames > 0) summary.ring_detected_pct = 100.0 * ring_detections / ring_frames;
+  if (ring_detections > 0) summary.ring_false_detection_pct = 100.0 * ring_false_detections / ring_detections;
   if (!log.global_entropy_bits.empty()) {
     summary.final_global_entropy_bits = log.global_entropy_bits.back();
     double sum = 0.0;

@@ -92,6 +92,7 @@ struct FlightSummary {
   double tracking_mean_deg = 0.0;         ///< mean angle off the FOV centre
   long tracking_steps = 0;                ///< control steps counted in the tracking metrics
   double ring_detected_pct = 0.0;         ///< LiDAR frames in which the ring detector found it
+  double ring_false_detection_pct = 0.0;  ///< of those, detections > 0.5 m from the true ring (evaluation)
   double final_global_entropy_bits = 0.0; ///< global map entropy at the end (fixed global grid)
   double mean_global_entropy_bits = 0.0;  ///< its mean over the task steps (1 Hz samples)
   int lidar_frames_dropped = 0;           ///< frames lost to an injected dropout
