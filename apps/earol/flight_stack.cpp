@@ -176,6 +176,12 @@ traj::KinematicState traj_state(const Eigen::Vector3d& p, const Eigen::Vector3d&
 }
 
 /// Angle of the target off the FOV centre (the body's forward axis), horizontally [rad].
+/// The modes that fly the mission's route (the planner and yaw planner run; metrics count).
+bool on_mission(nmpc::FlightMode mode) {
+  return mode == nmpc::FlightMode::kMission || mode == nmpc::FlightMode::kTrack ||
+         mode == nmpc::FlightMode::kSearch;
+}
+
 double off_center_rad(const Eigen::Vector3d& p_target, const Eigen::Isometry3d& T_world_body) {
   const Eigen::Vector3d d = p_target - T_world_body.translation();
   const Eigen::Vector3d fwd = T_world_body.linear().col(0);
@@ -712,11 +718,11 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           // nearest occupied cell. Circles fitted to box edges, the floor, pillars or the
           // MID360's scan curves on a wall are at other heights or centred on a surface.
           const double ring_z = ground_z + target->config().ring_center_height_m;
-          const auto on_surface = [&](const tracking::RingDetection& r) {
+          const auto implausible = [&](const tracking::RingDetection& r) {
             return std::abs(r.center_world.z() - ring_z) > kRingHeightTolM ||
                    (esdf.contains(r.center_world) && esdf.distance(r.center_world) < kRingHoleClearM);
           };
-          det.rings.erase(std::remove_if(det.rings.begin(), det.rings.end(), on_surface), det.rings.end());
+          det.rings.erase(std::remove_if(det.rings.begin(), det.rings.end(), implausible), det.rings.end());
           if (det.rings.empty() && det.detected()) det.status = tracking::RingDetectionResult::Status::kNoRing;
           ++ring_frames;
           if (det.detected()) {
@@ -854,9 +860,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         }
         last_mode = out.mode;
       }
-      const bool flying_mission = out.mode == nmpc::FlightMode::kMission ||
-                                  out.mode == nmpc::FlightMode::kTrack ||
-                                  out.mode == nmpc::FlightMode::kSearch;
+      const bool flying_mission = on_mission(out.mode);
 
       // Replanning at 5 Hz while on the mission (front end + MINCO, warm-started).
       if (flying_mission && (step % kReplanEvery == 0 || !have_plan || replan_now)) {
@@ -977,8 +981,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     }
     summary.path_length_m += (after.p_world - last_p).norm();
     last_p = after.p_world;
-    if (fsm.mode() == nmpc::FlightMode::kMission || fsm.mode() == nmpc::FlightMode::kTrack ||
-        fsm.mode() == nmpc::FlightMode::kSearch) {
+    if (on_mission(fsm.mode())) {
       summary.max_body_rate_rads = std::max(summary.max_body_rate_rads, after.omega_body.norm());
     }
     if (!after.on_ground && after.p_world.z() > ground_z + 0.3) {
