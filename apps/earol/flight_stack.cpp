@@ -455,7 +455,17 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   mapping::EntropyMap entropy(mapping::EntropyMapConfig{});
   yaw::EntropyMapSource entropy_source(entropy.config(), local_cfg.resolution_m);
 
-  tracking::RingDetector ring_detector;
+  // Detections the target cannot be are dropped (maze track seed 1: 132 of 133 detections
+  // were clutter): the ring rides at a known height on its vehicle, and its hollow centre lies
+  // about a radius (0.485 m) from the nearest surface of the local map.
+  tracking::RingDetectorConfig ring_cfg;
+  if (target) {
+    const double ring_z = ground_z + target->config().ring_center_height_m;
+    ring_cfg.center_z_min_m = ring_z - 0.3;
+    ring_cfg.center_z_max_m = ring_z + 0.3;
+    ring_cfg.min_hole_clearance_m = 0.3;
+  }
+  const tracking::RingDetector ring_detector(ring_cfg);
   tracking::RingTracker ring_tracker;
 
   traj::Config traj_cfg;
@@ -541,8 +551,6 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   yaw::TrackingMetrics tracking_metrics;
   const yaw::MountVisibility mount_visibility(vehicle.lidar);
   int ring_frames = 0, ring_detections = 0, ring_false_detections = 0;
-  constexpr double kRingHoleClearM = 0.3;  // the centre's least distance to a surface [m]
-  constexpr double kRingHeightTolM = 0.3;  // |centre height − the ring's nominal height| [m]
   // Failure injection and its watchdogs (events in the summary).
   double last_lidar_update_s = -1.0;  // end stamp of the last scan the odometry registered
   bool lidar_stale = false, odometry_stale = false;
@@ -711,19 +719,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         if (target) {
           ScopedTimer timer(summary.timing["tracking"]);
           const auto roi = ring_tracker.region_of_interest(t);
-          tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi);
-          // Detections the target cannot be are dropped before the tracker (maze track seed 1:
-          // 132 of 133 detections were clutter). The ring rides at a known height on its
-          // vehicle, and it has a hole: its centre lies about a radius (0.485 m) from the
-          // nearest occupied cell. Circles fitted to box edges, the floor, pillars or the
-          // MID360's scan curves on a wall are at other heights or centred on a surface.
-          const double ring_z = ground_z + target->config().ring_center_height_m;
-          const auto implausible = [&](const tracking::RingDetection& r) {
-            return std::abs(r.center_world.z() - ring_z) > kRingHeightTolM ||
-                   (esdf.contains(r.center_world) && esdf.distance(r.center_world) < kRingHoleClearM);
-          };
-          det.rings.erase(std::remove_if(det.rings.begin(), det.rings.end(), implausible), det.rings.end());
-          if (det.rings.empty() && det.detected()) det.status = tracking::RingDetectionResult::Status::kNoRing;
+          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi, &esdf);
           ++ring_frames;
           if (det.detected()) {
             ++ring_detections;

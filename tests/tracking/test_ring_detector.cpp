@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "earol/core/distance_field.hpp"
 #include "earol/core/error.hpp"
 #include "earol/tracking/ring_detector.hpp"
 
@@ -150,6 +151,58 @@ TEST(RingDetector, NoRingNoDetection) {
     EXPECT_FALSE(r.message.empty() && !r.detected());
   }
   EXPECT_EQ(false_positives, 0);
+}
+
+/// A field with one surface, the plane x = x0 (closed form), known only for x < x_known.
+class PlaneField final : public earol::DistanceField {
+ public:
+  PlaneField(double x0, double x_known) : x0_(x0), x_known_(x_known) {}
+  double distance(const Vector3d& p, Vector3d* gradient) const override {
+    if (gradient != nullptr) *gradient = Vector3d(p.x() >= x0_ ? 1.0 : -1.0, 0.0, 0.0);
+    return std::abs(p.x() - x0_);
+  }
+  bool contains(const Vector3d& p) const override { return p.x() < x_known_; }
+
+ private:
+  double x0_, x_known_;
+};
+
+// The target's own priors: the centre's height band and a hollow centre on the map.
+TEST(RingDetector, CentreHeightBandAndHoleClearance) {
+  std::mt19937 rng(3);
+  const Vector3d origin(0, 0, 1), center(3.0, 0.5, 1.3);
+  const auto scan = synthetic_scan(rng, origin, center, Vector3d::UnitY(), true);
+  const auto found = [&](const et::RingDetectorConfig& cfg, const earol::DistanceField* map) {
+    const et::RingDetectionResult r = et::RingDetector(cfg).detect(scan, origin, std::nullopt, map);
+    return r.detected() && (r.rings.front().center_world - center).norm() < 0.05;
+  };
+  et::RingDetectorConfig cfg;
+  ASSERT_TRUE(found(cfg, nullptr));
+  cfg.center_z_min_m = 1.0;
+  cfg.center_z_max_m = 1.6;
+  EXPECT_TRUE(found(cfg, nullptr));
+  cfg.center_z_min_m = 1.5;
+  cfg.center_z_max_m = 2.5;
+  EXPECT_FALSE(found(cfg, nullptr));
+  const et::RingDetectionResult off = et::RingDetector(cfg).detect(scan, origin);
+  EXPECT_FALSE(off.detected());
+  EXPECT_NE(off.message.find("centre-height band"), std::string::npos) << off.message;
+
+  et::RingDetectorConfig hole;
+  hole.min_hole_clearance_m = 0.3;
+  const PlaneField through_centre(3.0, 100.0), far(4.0, 100.0), unknown_there(3.0, 2.0);
+  EXPECT_FALSE(found(hole, &through_centre));  // a surface through the centre: not hollow
+  EXPECT_TRUE(found(hole, &far));              // the nearest surface 1 m away
+  EXPECT_TRUE(found(hole, &unknown_there));    // the map knows nothing there: kept
+  EXPECT_TRUE(found(et::RingDetectorConfig{}, &through_centre));  // the test is off by default
+
+  et::RingDetectorConfig bad;
+  bad.center_z_min_m = 2.0;
+  bad.center_z_max_m = 1.0;
+  EXPECT_THROW(bad.validate(), earol::Error);
+  bad = et::RingDetectorConfig{};
+  bad.min_hole_clearance_m = -0.1;
+  EXPECT_THROW(bad.validate(), earol::Error);
 }
 
 TEST(RingDetector, RegionOfInterestAndBadInput) {

@@ -80,6 +80,10 @@ void RingDetectorConfig::validate() const {
   EAROL_CHECK(min_arc_coverage >= 0.0 && min_arc_coverage <= 1.0,
               "ring_detector.min_arc_coverage must be in [0, 1]");
   EAROL_CHECK(max_rms_m > 0.0, "ring_detector.max_rms_m must be positive");
+  EAROL_CHECK(!std::isnan(center_z_min_m) && !std::isnan(center_z_max_m) && center_z_min_m <= center_z_max_m,
+              "ring_detector: need center_z_min_m <= center_z_max_m, got " << center_z_min_m << ", " << center_z_max_m);
+  EAROL_CHECK(min_hole_clearance_m >= 0.0 && std::isfinite(min_hole_clearance_m),
+              "ring_detector.min_hole_clearance_m must be >= 0, got " << min_hole_clearance_m);
   EAROL_CHECK(max_hole_fraction >= 0.0 && max_shell_fraction >= 0.0,
               "ring_detector: max_hole_fraction and max_shell_fraction must be >= 0");
   EAROL_CHECK(min_inplane_spread_m >= 0.0 && min_inplane_spread_m < ring_radius_m,
@@ -772,7 +776,8 @@ RingDetector::RingDetector(const RingDetectorConfig& config) : config_(config) {
 
 RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& points_world,
                                          const Eigen::Vector3d& sensor_origin_world,
-                                         const std::optional<RegionOfInterest>& roi) const {
+                                         const std::optional<RegionOfInterest>& roi,
+                                         const DistanceField* map) const {
   RingDetectionResult result;
   if (!sensor_origin_world.allFinite()) {
     result.status = RingDetectionResult::Status::kInvalidOrigin;
@@ -905,6 +910,16 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     if (!duplicate) unique.push_back(d);
   }
   result.rings.swap(unique);
+  // 8. Where the target can be: its centre height, and a hollow centre on the map.
+  const auto implausible = [&](const RingDetection& d) {
+    const Eigen::Vector3d& p = d.center_world;
+    return p.z() < c.center_z_min_m || p.z() > c.center_z_max_m ||
+           (map != nullptr && c.min_hole_clearance_m > 0.0 && map->contains(p) &&
+            map->distance(p) < c.min_hole_clearance_m);
+  };
+  const std::size_t fitted = result.rings.size();
+  result.rings.erase(std::remove_if(result.rings.begin(), result.rings.end(), implausible), result.rings.end());
+  const std::size_t implausible_count = fitted - result.rings.size();
   if (!result.rings.empty()) {
     result.status = RingDetectionResult::Status::kDetected;
     return result;
@@ -917,7 +932,10 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     if (rejected[static_cast<std::size_t>(r)] > 0)
       msg << ", " << rejected[static_cast<std::size_t>(r)] << " " << reject_name(r);
   msg << "; " << too_small << " clusters too small, " << too_large
-      << " too large after wall removal)";
+      << " too large after wall removal";
+  if (implausible_count > 0)
+    msg << "; " << implausible_count << " fitted rings off the centre-height band or centred on a surface";
+  msg << ")";
   result.message = msg.str();
   return result;
 }

@@ -34,9 +34,12 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "earol/core/distance_field.hpp"
 
 namespace earol::tracking {
 
@@ -96,6 +99,15 @@ struct RingDetectorConfig {
   double max_shell_fraction =
       0.5;  ///< returns 1.5–3 thresholds from the circle, per inlier: a ring is thin
   double max_rms_m = 0.04;  ///< RMS point-to-circle distance of the refined fit [m]
+  /// Band of the ring centre's world height: the ring rides at a known height on its vehicle,
+  /// circles fitted to the floor or a box edge do not (default: any height) [m].
+  double center_z_min_m = -std::numeric_limits<double>::infinity();
+  double center_z_max_m = std::numeric_limits<double>::infinity();
+  /// With a map given to detect(): a ring is hollow, so its centre lies about a radius from the
+  /// nearest surface; circles fitted to the MID360's scan curves on a wall or to pillars are
+  /// centred on one. Detections whose centre the map puts closer than this to a surface are
+  /// dropped (0: off) [m].
+  double min_hole_clearance_m = 0.0;
   std::uint32_t seed = 1;   ///< RANSAC seed (deterministic runs)
 
   void validate() const;
@@ -145,9 +157,11 @@ class RingDetector {
   const RingDetectorConfig& config() const { return config_; }
 
   /// Detect rings in a (deskewed) scan of world points seen from sensor_origin_world.
+  /// `map` (optional, e.g. the planner's ESDF) enables the hole test of min_hole_clearance_m.
   RingDetectionResult detect(const std::vector<Eigen::Vector3d>& points_world,
                              const Eigen::Vector3d& sensor_origin_world,
-                             const std::optional<RegionOfInterest>& roi = std::nullopt) const;
+                             const std::optional<RegionOfInterest>& roi = std::nullopt,
+                             const DistanceField* map = nullptr) const;
 
  private:
   RingDetectorConfig config_;
