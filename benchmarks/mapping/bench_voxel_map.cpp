@@ -1,5 +1,6 @@
 // The LIO's voxel maps against PCL on the same points: k-NN (k = 5) of VoxelHashMap vs
-// pcl::KdTreeFLANN, insertion of a 20,000-point scan, downsampling vs pcl::VoxelGrid.
+// pcl::KdTreeFLANN, insertion of a 20,000-point scan, downsampling vs pcl::VoxelGrid; the
+// export map (DownsampledCloud) against a one-point-per-voxel VoxelHashMap in memory.
 // Real geometry from $EAROL_DATA_DIR/lidar_pair (outdoor scans, ~69,000 points each), or a
 // synthetic room scan when the data is absent (the benchmark's label says which).
 #include <benchmark/benchmark.h>
@@ -17,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "earol/mapping/downsampled_cloud.hpp"
 #include "earol/mapping/dual_layer_map.hpp"
 #include "earol/mapping/plane_fit.hpp"
 #include "earol/mapping/voxel_filter.hpp"
@@ -190,6 +192,39 @@ void BM_Insert20k_IntoEmpty(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * scan.size()));
 }
 BENCHMARK(BM_Insert20k_IntoEmpty)->Arg(100)->Arg(50)->Unit(benchmark::kMicrosecond);
+
+// The global export map (one point per 0.1 m voxel, as the LIO keeps for map.pcd): both real
+// scans inserted, memory held afterwards. Arg 0 = DownsampledCloud, 1 = VoxelHashMap with one
+// point per voxel (what the LIO used before). Counters: bytes per stored point, stored points.
+void BM_ExportMap_Insert138k(benchmark::State& state) {
+  const bool block_layout = state.range(0) == 0;
+  std::size_t bytes = 0, stored = 0;
+  for (auto _ : state) {
+    if (block_layout) {
+      earol::mapping::DownsampledCloud cloud(earol::mapping::DownsampledCloudConfig{0.1});
+      cloud.insert(scans().target);
+      cloud.insert(scans().source);
+      bytes = cloud.memory_bytes();
+      stored = cloud.size();
+    } else {
+      VoxelMapConfig c;
+      c.voxel_size_m = 0.1;
+      c.max_points_per_voxel = 1;
+      c.min_point_spacing_m = 0.0;
+      VoxelHashMap map(c);
+      map.insert(scans().target);
+      map.insert(scans().source);
+      bytes = map.memory_bytes();
+      stored = map.num_points();
+    }
+  }
+  state.counters["bytes_per_point"] = static_cast<double>(bytes) / static_cast<double>(stored);
+  state.counters["points"] = static_cast<double>(stored);
+  state.SetItemsProcessed(
+      static_cast<std::int64_t>(state.iterations() * (scans().target.size() + scans().source.size())));
+  state.SetLabel(scans().label + (block_layout ? ", DownsampledCloud" : ", VoxelHashMap 1/voxel"));
+}
+BENCHMARK(BM_ExportMap_Insert138k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_Insert20k_IntoPopulated(benchmark::State& state) {
   const auto scan = subsample(scans().source, 20000);

@@ -29,11 +29,9 @@ mapping::VoxelMapConfig fine_map_config(const Config& c) {
   return m;
 }
 
-mapping::VoxelMapConfig global_map_config(const Config& c) {
-  mapping::VoxelMapConfig m;
+mapping::DownsampledCloudConfig global_map_config(const Config& c) {
+  mapping::DownsampledCloudConfig m;
   m.voxel_size_m = c.export_voxel_m;
-  m.max_points_per_voxel = 1;
-  m.min_point_spacing_m = 0.0;
   return m;
 }
 

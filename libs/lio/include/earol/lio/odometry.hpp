@@ -27,6 +27,7 @@
 #include "earol/lio/nav_state.hpp"
 #include "earol/lio/registration.hpp"
 #include "earol/lio/voxel_filter.hpp"
+#include "earol/mapping/downsampled_cloud.hpp"
 #include "earol/mapping/voxel_map.hpp"
 
 namespace earol::lio {
@@ -98,8 +99,11 @@ class Odometry {
   }
   /// The last scan's downsampled, deskewed points in the world frame (what entered the map).
   const std::vector<Vec3>& last_scan_world() const { return scan_world_out_; }
-  /// The separate downsampled global map (for map.pcd), world frame.
+  /// The separate downsampled global map (for map.pcd), world frame: one point per
+  /// `export_voxel_m` voxel, the first seen (positions quantised to 1/65536 of 8 voxels).
   std::vector<Vec3> global_map_points() const;
+  /// The global map itself, in the filter's map frame.
+  const mapping::DownsampledCloud& global_map() const { return global_map_; }
   /// The matching layers live in the filter's map frame (see `T_world_map()`).
   const mapping::VoxelHashMap& matching_map() const { return map_; }
   const CoarseLayer& coarse_layer() const { return coarse_; }
@@ -161,7 +165,7 @@ class Odometry {
   // Maps.
   mapping::VoxelHashMap map_;
   CoarseLayer coarse_;
-  mapping::VoxelHashMap global_map_;
+  mapping::DownsampledCloud global_map_;  ///< first point per export voxel (map.pcd)
   int scans_since_eviction_ = 0;
 
   // Per-scan buffers, reused.
