@@ -10,7 +10,7 @@ mapping:
   b_acc_cov: 0.0001
   b_gyr_cov: 0.0001
   filter_size_surf: 0.3
-  filter_size_map: 0.3
+  filter_size_map: 0.15
   max_iteration: 4
   extrinsic_est_en: false
   extrinsic_T: [-0.011, -0.02329, 0.04412]

@@ -16,7 +16,7 @@ mapping:
   b_acc_cov: 0.0001               # [(m/s²)²]
   b_gyr_cov: 0.0001               # [(rad/s)²]
   filter_size_surf: 0.3           # [m] scan voxel (start value of the adaptive voxel)
-  filter_size_map: 0.3            # [m] min spacing of map points
+  filter_size_map: 0.15           # [m] min spacing of map points
   max_iteration: 4
   det_range: 100.0                # [m]
   extrinsic_est_en: false

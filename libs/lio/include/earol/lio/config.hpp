@@ -56,9 +56,14 @@ struct Config {
 
   // --- Map and downsampling ---------------------------------------------------------------
   double filter_size_surf = 0.3;   ///< voxel edge of the scan downsampling [m] (FAST-LIO key)
-  double filter_size_map = 0.3;    ///< min spacing of points in the matching map [m] (FAST-LIO key)
+  /// Min spacing of points in the matching map [m] (FAST-LIO key). 0.15 m, half the scan
+  /// voxel: with σ = 2 cm range noise the planes fitted to 5 map points 0.3 m apart tilted the
+  /// tilted-mount registrations (maze ATE 0.022–0.030 m at 0.3 m, 0.017 m at 0.15 m on seeds
+  /// 1–6, benchmarks/RESULTS.md "lio", session 5). Shared by both modes.
+  double filter_size_map = 0.15;
   double map_voxel_m = 1.0;        ///< hash-voxel edge of the fine matching map [m]
-  int map_points_per_voxel = 20;   ///< points kept per fine voxel
+  int map_points_per_voxel = 60;   ///< points kept per fine voxel (room for a plane through a
+                                   ///< 1 m voxel at filter_size_map spacing, ≈ (1/0.15)²)
   bool keep_global_map = true;     ///< keep the separate downsampled global map (map.pcd)
   double coarse_voxel_m = 1.2;     ///< coarse-layer edge of the dual-layer map [m]
   double map_radius_m = 60.0;      ///< voxels beyond this from the vehicle are evicted [m]
