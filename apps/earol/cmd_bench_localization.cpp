@@ -78,11 +78,16 @@ io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int
   nlohmann::json rss_over_time = nlohmann::json::array();
   nlohmann::json voxels_over_time = nlohmann::json::array();
   std::vector<double> rss_at_lap_end, buffers_at_lap_end;
-  std::vector<io::TumPose> ref;
-  // What this run keeps for the evaluation and grows linearly with time by design: the ground
-  // truth (100 Hz) and the recorder's per-scan logs (pose + 4 numbers per scan) [MB].
+  // The ground truth streams at 100 Hz; only the poses the evaluation pairs with a scan pose
+  // are kept (the same evaluation as with all of them, io::ReferenceSelector).
+  io::ReferenceSelector ref;
+  std::size_t stamps_given = 0;
+  double gt_first_s = 0.0, gt_last_s = 0.0;  // span of the ground truth stream [s]
+  bool gt_seen = false;
+  // What this run keeps for the evaluation and grows linearly with time by design: the
+  // selected ground truth and the recorder's per-scan logs (pose + 4 numbers per scan) [MB].
   const auto run_buffers_mb = [&] {
-    const double bytes = static_cast<double>(ref.size() * sizeof(io::TumPose)) +
+    const double bytes = static_cast<double>(ref.memory_bytes()) +
                          static_cast<double>(rec.trajectory().size()) *
                              (sizeof(lio::StampedBodyPose) + 4 * sizeof(double));
     return bytes / (1024.0 * 1024.0);
@@ -90,8 +95,6 @@ io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int
   nlohmann::json buffers_over_time = nlohmann::json::array();
   double next_sample_s = 0.0, peak_sampled = 0.0, points = 0.0;
   std::size_t scans = 0;
-  const double total_s = rcfg.rest_s + path.duration_s() + rcfg.tail_rest_s;
-  ref.reserve(static_cast<std::size_t>(total_s * rcfg.ground_truth_rate_hz) + 2);
   sim::RecordingSink sink;
   sink.imu = [&](const ImuSample& s) {
     odom.push_imu(s);
@@ -116,19 +119,27 @@ io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int
     points += static_cast<double>(s.points.size());
     ++scans;
     odom.push_scan(s);
+    for (; stamps_given < rec.trajectory().size(); ++stamps_given) {
+      ref.add_estimate_stamp(rec.trajectory()[stamps_given].stamp_s);
+    }
   };
-  sink.ground_truth = [&](const sim::GroundTruthPose& g) { ref.push_back({g.stamp_s, g.T_world_body}); };
+  sink.ground_truth = [&](const sim::GroundTruthPose& g) {
+    if (!gt_seen) gt_first_s = g.stamp_s;
+    gt_seen = true;
+    gt_last_s = g.stamp_s;
+    ref.add_reference({g.stamp_s, g.T_world_body});
+  };
   sim::stream_flight(world, path, vehicle, rcfg, sink);
   progress.done(std::to_string(odom.stats().scans_processed) + " scans");
 
   const std::vector<io::TumPose> est = tum_poses(rec);
   EAROL_CHECK(est.size() >= 2, "the odometry produced " << est.size() << " poses: nothing to evaluate");
-  const io::EvalResult ev = io::evaluate_trajectory(est, ref);
+  const io::EvalResult ev = io::evaluate_trajectory(est, ref.finish());
   j = lio_stats_json(odom, rec);
   j["laps"] = laps;
   j["lap_duration_s"] = lap.duration_s();
   j["transfer_s"] = kTransferS;
-  j["sim_duration_s"] = ref.empty() ? 0.0 : ref.back().stamp_s - ref.front().stamp_s;
+  j["sim_duration_s"] = gt_last_s - gt_first_s;
   j["laps_completed"] = rss_at_lap_end.size();
   j["rss_mb_over_time"] = rss_over_time;
   j["matching_map_voxels_over_time"] = voxels_over_time;

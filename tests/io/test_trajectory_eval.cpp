@@ -1,7 +1,9 @@
 // `earol eval` metrics against hand-computed values on small synthetic trajectory pairs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <random>
 
 #include "earol/core/error.hpp"
@@ -189,6 +191,116 @@ TEST(TrajectoryEval, BadInputIsAnError) {
   EvalConfig bad;
   bad.segment_m = 0.0;
   EXPECT_THROW(earol::io::evaluate_trajectory(ref, ref, bad), earol::Error);
+}
+
+}  // namespace
+
+namespace {
+
+using earol::io::ReferenceSelector;
+
+// Stamps of the reference poses an association pairs with, in estimate order.
+std::vector<double> paired_ref_stamps(const std::vector<TumPose>& est,
+                                      const std::vector<TumPose>& ref, double max_dt) {
+  std::vector<double> out;
+  for (const auto& [i, j] : earol::io::associate_poses(est, ref, max_dt)) {
+    out.push_back(est[i].stamp_s);
+    out.push_back(ref[j].stamp_s);
+  }
+  return out;
+}
+
+// One streamed case: reference at ~100 Hz with jitter and a gap, estimates at ~10 Hz, some
+// before the first reference, some on exact ties (binary fractions), some after the last.
+// `lead` = how many reference poses arrive ahead of the estimate they bracket (negative:
+// estimates arrive first).
+void check_selector_matches_full_association(std::uint32_t seed, int lead) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.003, 0.003);
+  std::vector<TumPose> ref, est;
+  for (int k = 0; k < 3000; ++k) {
+    if (k > 1200 && k < 1260) continue;  // a 0.6 s gap in the reference
+    // Exact binary stamps up to k = 1500 (ties below are exact), jittered after.
+    const double t = 1.0 + k / 128.0 + (k <= 1500 || k % 7 == 0 ? 0.0 : jitter(rng) * 0.5);
+    ref.push_back(pose(t, Eigen::Vector3d(0.1 * t, std::sin(t), 0.01 * t * t), 0.05 * t));
+  }
+  for (double t = 0.9; t < ref.back().stamp_s + 0.2; t += 0.1) {
+    // Every fifth stamp exactly midway between two reference stamps (a tie: the earlier wins).
+    const double ts = (static_cast<int>(std::lround(t * 10)) % 5 == 0)
+                          ? 1.0 + (2.0 * std::floor((t - 1.0) * 128.0) + 1.0) / 256.0
+                          : t + jitter(rng);
+    if (est.empty() || ts >= est.back().stamp_s)
+      est.push_back(pose(ts, Eigen::Vector3d(0.1 * ts, std::sin(ts) + 0.01, 0.01 * ts * ts), 0.05 * ts));
+    if (est.size() % 13 == 0) est.push_back(est.back());  // a repeated stamp
+  }
+  const double max_dt = 0.01;
+  ReferenceSelector sel(max_dt);
+  std::size_t r = 0, e = 0, max_window = 0;
+  while (r < ref.size() || e < est.size()) {
+    // Feed references until `lead` of them are past the next estimate stamp, then the stamp.
+    const bool ref_due =
+        r < ref.size() &&
+        (e >= est.size() ||
+         (lead >= 0 ? ref[r].stamp_s <= est[e].stamp_s ||
+                          (r >= static_cast<std::size_t>(lead) &&
+                           ref[r - static_cast<std::size_t>(lead)].stamp_s <= est[e].stamp_s)
+                    : ref[r].stamp_s + 0.01 * -lead < est[e].stamp_s));
+    if (ref_due) {
+      sel.add_reference(ref[r++]);
+    } else {
+      sel.add_estimate_stamp(est[e++].stamp_s);
+    }
+    max_window = std::max(max_window, sel.memory_bytes());
+  }
+  const std::vector<TumPose>& kept = sel.finish();
+  EXPECT_LE(kept.size(), est.size());
+  EXPECT_LT(kept.size() * 5, ref.size());
+  const auto full = paired_ref_stamps(est, ref, max_dt);
+  ASSERT_GT(full.size(), 400u);
+  EXPECT_EQ(paired_ref_stamps(est, kept, max_dt), full) << "seed " << seed << " lead " << lead;
+  // evaluate_trajectory needs increasing estimate stamps: without the repeats.
+  std::vector<TumPose> est_unique;
+  for (const auto& p : est)
+    if (est_unique.empty() || p.stamp_s > est_unique.back().stamp_s) est_unique.push_back(p);
+  const auto a = earol::io::evaluate_trajectory(est_unique, ref);
+  const auto b = earol::io::evaluate_trajectory(est_unique, kept);
+  EXPECT_EQ(a.matched_poses, b.matched_poses);
+  EXPECT_EQ(a.ate_rmse_m, b.ate_rmse_m);
+  EXPECT_EQ(a.z_drift_max_m, b.z_drift_max_m);
+  EXPECT_EQ(a.rpe_trans_pct, b.rpe_trans_pct);
+  EXPECT_EQ(a.rpe_rot_deg_per_m, b.rpe_rot_deg_per_m);
+}
+
+TEST(ReferenceSelector, KeepsExactlyWhatTheFullAssociationPairs) {
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    for (int lead : {0, 1, 5, 40, -3}) check_selector_matches_full_association(seed, lead);
+  }
+}
+
+TEST(ReferenceSelector, AllReferencesFirstOrAllEstimatesFirst) {
+  std::vector<TumPose> ref, est;
+  for (int k = 0; k < 500; ++k) ref.push_back(pose(k * 0.01, Eigen::Vector3d(k * 0.01, 0, 0)));
+  for (int k = 0; k < 50; ++k) est.push_back(pose(k * 0.1 + 0.004, Eigen::Vector3d(k * 0.1, 0, 0)));
+  const auto full = paired_ref_stamps(est, ref, 0.01);
+  ReferenceSelector refs_first, ests_first;
+  for (const auto& p : ref) refs_first.add_reference(p);
+  for (const auto& p : est) refs_first.add_estimate_stamp(p.stamp_s);
+  for (const auto& p : est) ests_first.add_estimate_stamp(p.stamp_s);
+  for (const auto& p : ref) ests_first.add_reference(p);
+  EXPECT_EQ(paired_ref_stamps(est, refs_first.finish(), 0.01), full);
+  EXPECT_EQ(paired_ref_stamps(est, ests_first.finish(), 0.01), full);
+  EXPECT_EQ(ests_first.kept().size(), 50u);
+}
+
+TEST(ReferenceSelector, RejectsUnorderedStamps) {
+  ReferenceSelector sel;
+  sel.add_reference(pose(1.0, Eigen::Vector3d::Zero()));
+  EXPECT_THROW(sel.add_reference(pose(1.0, Eigen::Vector3d::Zero())), earol::Error);
+  EXPECT_THROW(sel.add_reference(pose(0.5, Eigen::Vector3d::Zero())), earol::Error);
+  sel.add_estimate_stamp(2.0);
+  EXPECT_THROW(sel.add_estimate_stamp(1.9), earol::Error);
+  EXPECT_THROW(sel.add_estimate_stamp(std::nan("")), earol::Error);
+  EXPECT_THROW(ReferenceSelector(0.0), earol::Error);
 }
 
 }  // namespace

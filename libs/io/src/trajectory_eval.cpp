@@ -60,6 +60,72 @@ std::vector<std::pair<std::size_t, std::size_t>> associate_poses(const std::vect
   return pairs;
 }
 
+ReferenceSelector::ReferenceSelector(double max_dt_s) : max_dt_s_(max_dt_s) {
+  EAROL_CHECK(std::isfinite(max_dt_s) && max_dt_s > 0.0,
+              "ReferenceSelector: max_dt_s must be positive, got " << max_dt_s);
+}
+
+void ReferenceSelector::add_reference(const TumPose& pose) {
+  EAROL_CHECK(std::isfinite(pose.stamp_s), "ReferenceSelector: reference stamp is not finite");
+  EAROL_CHECK(window_.empty() || pose.stamp_s > window_.back().pose.stamp_s,
+              "ReferenceSelector: reference stamp " << pose.stamp_s << " s after "
+                                                    << window_.back().pose.stamp_s << " s");
+  window_.push_back({next_index_++, pose});
+  resolve(false);
+}
+
+void ReferenceSelector::add_estimate_stamp(double stamp_s) {
+  EAROL_CHECK(std::isfinite(stamp_s) && stamp_s >= last_estimate_s_,
+              "ReferenceSelector: estimate stamp " << stamp_s << " s after " << last_estimate_s_
+                                                   << " s");
+  last_estimate_s_ = stamp_s;
+  pending_.push_back(stamp_s);
+  resolve(false);
+}
+
+const std::vector<TumPose>& ReferenceSelector::finish() {
+  resolve(true);
+  return kept_;
+}
+
+void ReferenceSelector::resolve(bool final) {
+  // associate_poses(): j = the last reference at or before t (the first one if none is), the
+  // candidate j + 1 wins only if strictly nearer; a reference is used at most once.
+  while (!pending_.empty() && !window_.empty()) {
+    const double t = pending_.front();
+    std::size_t j = 0;
+    while (j + 1 < window_.size() && window_[j + 1].pose.stamp_s <= t) ++j;
+    const bool has_next = j + 1 < window_.size();
+    if (!has_next && !final && window_[j].pose.stamp_s <= t) return;  // j + 1 not arrived yet
+    std::size_t best = j;
+    if (has_next && std::abs(window_[j + 1].pose.stamp_s - t) < std::abs(window_[j].pose.stamp_s - t)) {
+      best = j + 1;
+    }
+    const Sample& b = window_[best];
+    if (b.index != last_kept_index_ && std::abs(b.pose.stamp_s - t) <= max_dt_s_) {
+      kept_.push_back(b.pose);
+      last_kept_index_ = b.index;
+    }
+    pending_.pop_front();
+    // Later stamps are ≥ t: their j is at or after this one, so what precedes it is not needed.
+    for (std::size_t k = 0; k < j; ++k) window_.pop_front();
+  }
+  // Every later stamp is ≥ the last one: its j is at or after the last reference at or before
+  // it, so the references before that one are not needed.
+  if (pending_.empty()) {
+    std::size_t j = 0;
+    while (j + 1 < window_.size() && window_[j + 1].pose.stamp_s <= last_estimate_s_) ++j;
+    if (!window_.empty() && window_[j].pose.stamp_s <= last_estimate_s_) {
+      for (std::size_t k = 0; k < j; ++k) window_.pop_front();
+    }
+  }
+}
+
+std::size_t ReferenceSelector::memory_bytes() const {
+  return kept_.capacity() * sizeof(TumPose) + window_.size() * sizeof(Sample) +
+         pending_.size() * sizeof(double);
+}
+
 Eigen::Isometry3d umeyama_se3(const std::vector<Eigen::Vector3d>& est,
                               const std::vector<Eigen::Vector3d>& ref) {
   EAROL_CHECK(est.size() == ref.size() && est.size() >= 2,

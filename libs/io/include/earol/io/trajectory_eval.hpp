@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
+#include <deque>
 #include <utility>
 #include <vector>
 
@@ -40,6 +42,44 @@ struct EvalResult {
 std::vector<std::pair<std::size_t, std::size_t>> associate_poses(const std::vector<TumPose>& est,
                                                                  const std::vector<TumPose>& ref,
                                                                  double max_dt_s);
+
+/// For a long streamed run: keeps, of a reference trajectory arriving in time order, only the
+/// poses that associate_poses() would pair with the estimate stamps (also arriving in time
+/// order), so memory grows with the estimates (10 Hz) instead of the reference (100 Hz or
+/// more). associate_poses(est, kept()) pairs every estimate with the same reference pose as
+/// associate_poses(est, full reference) does, so evaluate_trajectory() gives the same result.
+/// A stamp is resolved once the first reference pose after it has arrived (or at finish()).
+class ReferenceSelector {
+ public:
+  explicit ReferenceSelector(double max_dt_s = EvalConfig{}.max_dt_s);
+
+  /// Next reference pose; stamps must increase. Throws earol::Error otherwise.
+  void add_reference(const TumPose& pose);
+  /// Next estimate stamp [s]; stamps must not decrease. Throws earol::Error otherwise.
+  void add_estimate_stamp(double stamp_s);
+  /// Resolves the stamps still waiting for a later reference pose; returns kept().
+  const std::vector<TumPose>& finish();
+
+  /// The reference poses selected so far, in time order.
+  const std::vector<TumPose>& kept() const { return kept_; }
+  /// Bytes held: the kept poses and the window of recent ones (capacities).
+  std::size_t memory_bytes() const;
+
+ private:
+  struct Sample {
+    std::uint64_t index;  ///< position in the full reference stream
+    TumPose pose;
+  };
+  void resolve(bool final);
+
+  double max_dt_s_;
+  std::deque<Sample> window_;    ///< recent reference poses still needed
+  std::deque<double> pending_;   ///< estimate stamps not yet resolved
+  std::vector<TumPose> kept_;
+  std::uint64_t next_index_ = 0;
+  std::uint64_t last_kept_index_ = UINT64_MAX;  ///< "used" of associate_poses
+  double last_estimate_s_ = -1e300;
+};
 
 /// Closed-form rigid alignment (Umeyama 1991, no scale): T minimising Σ|ref_i − T est_i|².
 /// Needs ≥ 2 points; collinear points leave the rotation about their line at the SVD's choice.
