@@ -118,6 +118,58 @@ TEST(DownsampledCloud, SameVoxelsAsAVoxelHashMapWithOnePointPerVoxel) {
       << cloud.memory_bytes() << " vs " << map.memory_bytes();
 }
 
+// With min_spacing_m, against the greedy brute force it implements: in input order, keep a
+// point if its voxel is empty and no kept point lies closer than the spacing. Inputs whose
+// pairwise distance is within 0.1 mm of the spacing are removed first, so that the cloud's
+// 12 µm quantisation cannot tip a decision either way.
+TEST(DownsampledCloud, MinSpacingKeepsWhatGreedyBruteForceKeeps) {
+  const double edge = 0.1, spacing = 0.08;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  std::normal_distribution<double> n(0.0, 0.02);
+  std::vector<Eigen::Vector3d> raw;
+  for (int i = 0; i < 3000; ++i) raw.emplace_back(u(rng), u(rng), n(rng));  // a noisy floor
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    bool borderline = false;
+    for (std::size_t j = 0; j < raw.size() && !borderline; ++j)
+      borderline = j != i && std::abs((raw[i] - raw[j]).norm() - spacing) < 1e-4;
+    if (!borderline) pts.push_back(raw[i]);
+  }
+  std::map<Cell, Eigen::Vector3d> ref;
+  std::vector<Eigen::Vector3d> kept;
+  for (const auto& p : pts) {
+    const Cell c{static_cast<long long>(std::floor(p.x() * (1.0 / edge))),
+                 static_cast<long long>(std::floor(p.y() * (1.0 / edge))),
+                 static_cast<long long>(std::floor(p.z() * (1.0 / edge)))};
+    if (ref.count(c)) continue;
+    bool close = false;
+    for (const auto& k : kept) close = close || (k - p).norm() < spacing;
+    if (close) continue;
+    ref.emplace(c, p);
+    kept.push_back(p);
+  }
+  DownsampledCloud cloud(DownsampledCloudConfig{edge, spacing});
+  EXPECT_EQ(cloud.insert(pts), kept.size());
+  ASSERT_GT(kept.size(), 100u);
+  EXPECT_LT(kept.size(), brute_first_points(pts, edge).size());  // the spacing did drop some
+  std::vector<Eigen::Vector3d> found;
+  for (const auto& [cell, p] : ref) {
+    found.clear();
+    ASSERT_EQ(cloud.voxel_points(VoxelKey{static_cast<std::int32_t>(cell[0]),
+                                          static_cast<std::int32_t>(cell[1]),
+                                          static_cast<std::int32_t>(cell[2])},
+                                 found),
+              1u);
+    EXPECT_LE((found[0] - p).cwiseAbs().maxCoeff(), 0.5 * cloud.position_resolution_m() + 1e-12);
+  }
+  // No two stored points closer than the spacing (up to the quantisation).
+  const auto stored = cloud.points();
+  for (std::size_t i = 0; i < stored.size(); ++i)
+    for (std::size_t j = i + 1; j < stored.size(); ++j)
+      ASSERT_GE((stored[i] - stored[j]).norm(), spacing - 1e-4);
+}
+
 TEST(DownsampledCloud, DropsNonFiniteAndAbsurdPointsAndDuplicates) {
   DownsampledCloud cloud;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -135,7 +187,9 @@ TEST(DownsampledCloud, DropsNonFiniteAndAbsurdPointsAndDuplicates) {
   EXPECT_EQ(cloud.insert(pts), 2u);
 }
 
-TEST(DownsampledCloud, RejectsABadVoxelSize) {
+TEST(DownsampledCloud, RejectsABadVoxelSizeOrSpacing) {
+  EXPECT_THROW(DownsampledCloud(DownsampledCloudConfig{0.1, 0.2}), Error);
+  EXPECT_THROW(DownsampledCloud(DownsampledCloudConfig{0.1, -0.01}), Error);
   EXPECT_THROW(DownsampledCloud(DownsampledCloudConfig{0.0}), Error);
   EXPECT_THROW(DownsampledCloud(DownsampledCloudConfig{-0.1}), Error);
   EXPECT_THROW(DownsampledCloud(DownsampledCloudConfig{std::numeric_limits<double>::quiet_NaN()}),

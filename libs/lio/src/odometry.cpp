@@ -32,6 +32,9 @@ mapping::VoxelMapConfig fine_map_config(const Config& c) {
 mapping::DownsampledCloudConfig global_map_config(const Config& c) {
   mapping::DownsampledCloudConfig m;
   m.voxel_size_m = c.export_voxel_m;
+  // No two export points closer than a voxel: later passes over a surface then add no points
+  // next to the ones it already has (only the noise's tails opened new voxels).
+  m.min_spacing_m = c.export_voxel_m;
   return m;
 }
 

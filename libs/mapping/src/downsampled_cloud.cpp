@@ -18,12 +18,34 @@ inline std::int32_t block_of(std::int32_t v) {
   return v >= 0 ? v / kEdge : -((-(v + 1)) / kEdge) - 1;
 }
 
+inline VoxelKey block_key(const VoxelKey& voxel) {
+  return VoxelKey{block_of(voxel.x), block_of(voxel.y), block_of(voxel.z)};
+}
+
+// Bit of a voxel in its block's mask: x + 8y + 64z of the local coordinates.
+inline int voxel_bit(const VoxelKey& voxel, const VoxelKey& block) {
+  return (voxel.x - kEdge * block.x) + kEdge * (voxel.y - kEdge * block.y) +
+         kEdge * kEdge * (voxel.z - kEdge * block.z);
+}
+
+// Number of set bits before `bit`: the index of that voxel's point in its block.
+inline std::size_t rank(const std::array<std::uint64_t, 8>& mask, int bit) {
+  std::size_t n = 0;
+  const int word = bit >> 6;
+  for (int w = 0; w < word; ++w) n += static_cast<std::size_t>(__builtin_popcountll(mask[static_cast<std::size_t>(w)]));
+  const std::uint64_t below = (std::uint64_t{1} << (bit & 63)) - 1;
+  return n + static_cast<std::size_t>(__builtin_popcountll(mask[static_cast<std::size_t>(word)] & below));
+}
+
 }  // namespace
 
 void DownsampledCloudConfig::validate() const {
   EAROL_CHECK(std::isfinite(voxel_size_m) && voxel_size_m > 0.0,
               "DownsampledCloudConfig.voxel_size_m must be positive and finite, got "
                   << voxel_size_m);
+  EAROL_CHECK(std::isfinite(min_spacing_m) && min_spacing_m >= 0.0 && min_spacing_m <= voxel_size_m,
+              "DownsampledCloudConfig.min_spacing_m must be in [0, voxel_size_m = "
+                  << voxel_size_m << "], got " << min_spacing_m);
 }
 
 DownsampledCloud::DownsampledCloud(const DownsampledCloudConfig& config) : config_(config) {
@@ -32,6 +54,7 @@ DownsampledCloud::DownsampledCloud(const DownsampledCloudConfig& config) : confi
   max_abs_m_ = kMaxVoxelCoordinate * config_.voxel_size_m;
   block_edge_m_ = kEdge * config_.voxel_size_m;
   quantum_m_ = block_edge_m_ / kQuantaPerBlock;
+  min_spacing2_ = config_.min_spacing_m * config_.min_spacing_m;
 }
 
 std::size_t DownsampledCloud::insert(const std::vector<Eigen::Vector3d>& points_world) {
@@ -39,9 +62,16 @@ std::size_t DownsampledCloud::insert(const std::vector<Eigen::Vector3d>& points_
   for (const Eigen::Vector3d& p : points_world) {
     if (!voxel_key_in_range(p, max_abs_m_)) continue;  // NaN, ±inf and absurd coordinates
     const VoxelKey voxel = voxel_key(p, inv_voxel_size_);
-    const VoxelKey bkey{block_of(voxel.x), block_of(voxel.y), block_of(voxel.z)};
+    const VoxelKey bkey = block_key(voxel);
     const std::array<std::int32_t, 3> local{voxel.x - kEdge * bkey.x, voxel.y - kEdge * bkey.y,
                                             voxel.z - kEdge * bkey.z};
+    const int bit = voxel_bit(voxel, bkey);
+    const std::uint64_t mask = std::uint64_t{1} << (bit & 63);
+    if (const std::uint32_t* existing = index_.find(bkey)) {
+      if (blocks_[*existing].occupied[static_cast<std::size_t>(bit >> 6)] & mask) continue;
+    }
+    // Only a point that would open a voxel pays for the neighbour test.
+    if (min_spacing2_ > 0.0 && near_neighbor(voxel, p)) continue;
     const auto [slot, created] =
         index_.try_emplace(bkey, static_cast<std::uint32_t>(blocks_.size()));
     if (created) {
@@ -49,11 +79,7 @@ std::size_t DownsampledCloud::insert(const std::vector<Eigen::Vector3d>& points_
       blocks_.back().key = bkey;
     }
     Block& block = blocks_[*slot];
-    const int bit = local[0] + kEdge * local[1] + kEdge * kEdge * local[2];
-    std::uint64_t& word = block.occupied[static_cast<std::size_t>(bit >> 6)];
-    const std::uint64_t mask = std::uint64_t{1} << (bit & 63);
-    if (word & mask) continue;
-    word |= mask;
+    block.occupied[static_cast<std::size_t>(bit >> 6)] |= mask;
     // Quantise the offset from the block corner, clamped into the voxel the key names, so that
     // rounding at a voxel face never moves a point into a neighbour.
     const Eigen::Vector3d corner = voxel_origin(bkey, block_edge_m_);
@@ -64,7 +90,7 @@ std::size_t DownsampledCloud::insert(const std::vector<Eigen::Vector3d>& points_
       const double hi = lo + (kQuantaPerVoxel - 1);
       q[static_cast<std::size_t>(a)] = static_cast<std::uint16_t>(std::clamp(u, lo, hi));
     }
-    block.points.push_back(q);
+    block.points.insert(block.points.begin() + static_cast<std::ptrdiff_t>(rank(block.occupied, bit)), q);
     ++num_points_;
     ++stored;
   }
@@ -84,23 +110,40 @@ std::vector<Eigen::Vector3d> DownsampledCloud::points() const {
   return out;
 }
 
+bool DownsampledCloud::find_point(const VoxelKey& voxel, Eigen::Vector3d& p) const {
+  const VoxelKey bkey = block_key(voxel);
+  const std::uint32_t* index = index_.find(bkey);
+  if (index == nullptr) return false;
+  const Block& b = blocks_[*index];
+  const int bit = voxel_bit(voxel, bkey);
+  if (!(b.occupied[static_cast<std::size_t>(bit >> 6)] & (std::uint64_t{1} << (bit & 63)))) {
+    return false;
+  }
+  p = point_of(b, b.points[rank(b.occupied, bit)]);
+  return true;
+}
+
+bool DownsampledCloud::near_neighbor(const VoxelKey& voxel, const Eigen::Vector3d& p) const {
+  // min_spacing_m ≤ voxel_size_m: only the 26 voxels around can hold a point that close.
+  Eigen::Vector3d q;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        if (find_point(VoxelKey{voxel.x + dx, voxel.y + dy, voxel.z + dz}, q) &&
+            (q - p).squaredNorm() < min_spacing2_) {
+          return true;
+        }
+      }
+  return false;
+}
+
 std::size_t DownsampledCloud::voxel_points(const VoxelKey& voxel,
                                            std::vector<Eigen::Vector3d>& out) const {
-  const VoxelKey bkey{block_of(voxel.x), block_of(voxel.y), block_of(voxel.z)};
-  const std::uint32_t* index = index_.find(bkey);
-  if (index == nullptr) return 0;
-  const Block& b = blocks_[*index];
-  const std::array<std::int32_t, 3> local{voxel.x - kEdge * bkey.x, voxel.y - kEdge * bkey.y,
-                                          voxel.z - kEdge * bkey.z};
-  for (const Offset& q : b.points) {
-    bool same = true;
-    for (std::size_t a = 0; a < 3; ++a) same = same && q[a] / kQuantaPerVoxel == local[a];
-    if (same) {
-      out.push_back(point_of(b, q));
-      return 1;
-    }
-  }
-  return 0;
+  Eigen::Vector3d p;
+  if (!find_point(voxel, p)) return 0;
+  out.push_back(p);
+  return 1;
 }
 
 std::size_t DownsampledCloud::memory_bytes() const {
