@@ -1,7 +1,10 @@
-// Deskew: the Bézier curve reproduces a quadratic angular-rate profile exactly, and both
-// motion tables undo the motion of points seen from a moving sensor.
+// Deskew: the Bézier curve reproduces a quadratic angular-rate profile exactly, both motion
+// tables undo the motion of points seen from a moving sensor, and on a fast rotation with a
+// varying rate the Bézier table leaves smaller point-to-plane residuals than the baseline.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "earol/lio/deskew.hpp"
@@ -66,6 +69,67 @@ TEST(Bezier, RotationFollowsQuadraticYawRate) {
   // Midpoint integration of the exact rate: error O(h²·ω'') per step, far below the baseline.
   EXPECT_LT(err_bezier, 2e-5);
   EXPECT_LT(err_bezier, 0.2 * err_const);
+}
+
+TEST(Bezier, FastRotationLeavesSmallerPointToPlaneResidualsThanPiecewiseConstant) {
+  // A sensor spinning about z at 2–3.1 rad/s with a quadratic rate (the IMU above, 200 Hz) in
+  // a closed-form box room, one 0.1 s scan. Every return is cast at its own time from the true
+  // attitude; deskewed to the scan end and placed with the true end pose, it should lie on
+  // the wall it hit. Residual = distance to that wall.
+  const Vec3 g(0.0, 0.0, -9.81);
+  const std::vector<ImuSample> imu = quadratic_yaw_imu(0.1, 0.005, g);
+  NavState x0;
+  x0.gravity_world = g;
+  const Vec3 lo(-4.0, -5.0, -1.5), hi(6.0, 3.0, 2.5);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> ut(0.0, 0.1);
+  std::vector<Vec3> pts;
+  std::vector<double> ts;
+  std::vector<int> hit_axis;
+  std::vector<double> hit_coord;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 d = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
+    const double t = ut(rng);
+    const Vec3 d_world = so3::rot_z(yaw_integral(t)) * d;
+    double range = 1e9;
+    int axis = 0;
+    double coord = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double bound = d_world[a] > 0.0 ? hi[a] : lo[a];
+      if (std::abs(d_world[a]) < 1e-12) continue;
+      const double r = bound / d_world[a];
+      if (r < range) {
+        range = r;
+        axis = a;
+        coord = bound;
+      }
+    }
+    pts.push_back(range * d);
+    ts.push_back(t);
+    hit_axis.push_back(axis);
+    hit_coord.push_back(coord);
+  }
+  const Mat3 R_end = so3::rot_z(yaw_integral(0.1));
+  double rms[2] = {0.0, 0.0}, worst[2] = {0.0, 0.0};
+  for (const bool bezier : {false, true}) {
+    std::vector<MotionNode> nodes;
+    build_motion_table(imu, x0, bezier, bezier ? 8 : 1, nodes);
+    std::vector<Vec3> p = pts;
+    deskew_points(nodes, 0.1, ts, p);
+    double sum2 = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = std::abs((R_end * p[i])[hit_axis[i]] - hit_coord[i]);
+      sum2 += r * r;
+      worst[bezier] = std::max(worst[bezier], r);
+    }
+    rms[bezier] = std::sqrt(sum2 / static_cast<double>(p.size()));
+  }
+  // At this rate change the baseline leaves ≈ 0.1 mm RMS, far below a MID360's 2 cm range
+  // noise: the gain is real but small at 3 rad/s; it grows with range and rate change.
+  EXPECT_LT(rms[1], 0.2 * rms[0]) << "bezier " << rms[1] << " m, constant " << rms[0] << " m";
+  EXPECT_LT(worst[1], 0.2 * worst[0]) << "bezier " << worst[1] << " m, constant " << worst[0] << " m";
+  EXPECT_GT(rms[0], 5e-5);  // the case is hard enough to tell them apart
 }
 
 TEST(Bezier, SampleMicrosecondsFromAnotherDoesNotBreakTheCurve) {
