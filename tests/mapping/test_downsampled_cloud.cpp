@@ -47,6 +47,25 @@ std::vector<Eigen::Vector3d> test_cloud(std::size_t n, std::uint32_t seed) {
   return pts;
 }
 
+// Every reference voxel holds exactly one point in `cloud`, within `tol` per axis of the
+// reference's; returns how many voxels were checked.
+std::size_t expect_voxels_match(const DownsampledCloud& cloud,
+                                const std::map<Cell, Eigen::Vector3d>& ref, double tol) {
+  std::size_t checked = 0;
+  std::vector<Eigen::Vector3d> found;
+  for (const auto& [cell, p] : ref) {
+    found.clear();
+    const VoxelKey key{static_cast<std::int32_t>(cell[0]), static_cast<std::int32_t>(cell[1]),
+                       static_cast<std::int32_t>(cell[2])};
+    EXPECT_EQ(cloud.voxel_points(key, found), 1u);
+    if (found.size() != 1) continue;
+    EXPECT_LE((found[0] - p).cwiseAbs().maxCoeff(), tol)
+        << "voxel " << cell[0] << "," << cell[1] << "," << cell[2];
+    ++checked;
+  }
+  return checked;
+}
+
 TEST(DownsampledCloud, KeepsTheFirstPointOfEveryVoxelAsBruteForceDoes) {
   const double edge = 0.1;
   DownsampledCloud cloud(DownsampledCloudConfig{edge});
@@ -63,20 +82,7 @@ TEST(DownsampledCloud, KeepsTheFirstPointOfEveryVoxelAsBruteForceDoes) {
   ASSERT_EQ(cloud.size(), ref.size());
   const double tol = 0.5 * cloud.position_resolution_m() + 1e-12;
   EXPECT_LT(cloud.position_resolution_m(), 2e-5);
-  std::size_t checked = 0;
-  std::vector<Eigen::Vector3d> found;
-  for (const auto& [cell, p] : ref) {
-    found.clear();
-    ASSERT_EQ(cloud.voxel_points(VoxelKey{static_cast<std::int32_t>(cell[0]),
-                                          static_cast<std::int32_t>(cell[1]),
-                                          static_cast<std::int32_t>(cell[2])},
-                                 found),
-              1u);
-    EXPECT_LE((found[0] - p).cwiseAbs().maxCoeff(), tol) << "voxel " << cell[0] << ","
-                                                         << cell[1] << "," << cell[2];
-    ++checked;
-  }
-  EXPECT_EQ(checked, ref.size());
+  EXPECT_EQ(expect_voxels_match(cloud, ref, tol), ref.size());
   // points(): every one in a distinct reference voxel, and in that same voxel.
   std::map<Cell, int> seen;
   for (const auto& q : cloud.points()) {
@@ -88,7 +94,7 @@ TEST(DownsampledCloud, KeepsTheFirstPointOfEveryVoxelAsBruteForceDoes) {
   }
   EXPECT_EQ(seen.size(), ref.size());
   // An empty voxel answers nothing.
-  found.clear();
+  std::vector<Eigen::Vector3d> found;
   EXPECT_EQ(cloud.voxel_points(VoxelKey{1000, 1000, 1000}, found), 0u);
 }
 
@@ -153,16 +159,8 @@ TEST(DownsampledCloud, MinSpacingKeepsWhatGreedyBruteForceKeeps) {
   EXPECT_EQ(cloud.insert(pts), kept.size());
   ASSERT_GT(kept.size(), 100u);
   EXPECT_LT(kept.size(), brute_first_points(pts, edge).size());  // the spacing did drop some
-  std::vector<Eigen::Vector3d> found;
-  for (const auto& [cell, p] : ref) {
-    found.clear();
-    ASSERT_EQ(cloud.voxel_points(VoxelKey{static_cast<std::int32_t>(cell[0]),
-                                          static_cast<std::int32_t>(cell[1]),
-                                          static_cast<std::int32_t>(cell[2])},
-                                 found),
-              1u);
-    EXPECT_LE((found[0] - p).cwiseAbs().maxCoeff(), 0.5 * cloud.position_resolution_m() + 1e-12);
-  }
+  EXPECT_EQ(expect_voxels_match(cloud, ref, 0.5 * cloud.position_resolution_m() + 1e-12),
+            ref.size());
   // No two stored points closer than the spacing (up to the quantisation).
   const auto stored = cloud.points();
   for (std::size_t i = 0; i < stored.size(); ++i)
