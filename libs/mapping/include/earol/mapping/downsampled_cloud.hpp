@@ -12,8 +12,8 @@
 /// counting the mask bits before it. One hash entry per block instead of per voxel keeps
 /// the table small, so it never rehashes in one large step as a per-voxel table does, and the
 /// points of a block grow in their own array, a few hundred bytes at a time. A VoxelHashMap
-/// keeping one point per voxel needs about 10 times the memory for the same cloud
-/// (bench_mapping `BM_ExportMapMemory`).
+/// keeping one point per voxel needed 4.3 times the memory on the real lidar_pair scans (85 vs
+/// 19.6 bytes per point, bench_mapping `BM_ExportMap_Insert138k`); denser clouds gain more.
 
 #include <Eigen/Core>
 #include <array>
