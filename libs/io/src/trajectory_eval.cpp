@@ -88,13 +88,18 @@ const std::vector<TumPose>& ReferenceSelector::finish() {
   return kept_;
 }
 
+std::size_t ReferenceSelector::last_at_or_before(double t_s) const {
+  std::size_t j = 0;
+  while (j + 1 < window_.size() && window_[j + 1].pose.stamp_s <= t_s) ++j;
+  return j;
+}
+
 void ReferenceSelector::resolve(bool final) {
   // associate_poses(): j = the last reference at or before t (the first one if none is), the
   // candidate j + 1 wins only if strictly nearer; a reference is used at most once.
   while (!pending_.empty() && !window_.empty()) {
     const double t = pending_.front();
-    std::size_t j = 0;
-    while (j + 1 < window_.size() && window_[j + 1].pose.stamp_s <= t) ++j;
+    const std::size_t j = last_at_or_before(t);
     const bool has_next = j + 1 < window_.size();
     if (!has_next && !final && window_[j].pose.stamp_s <= t) return;  // j + 1 not arrived yet
     std::size_t best = j;
@@ -113,8 +118,7 @@ void ReferenceSelector::resolve(bool final) {
   // Every later stamp is ≥ the last one: its j is at or after the last reference at or before
   // it, so the references before that one are not needed.
   if (pending_.empty()) {
-    std::size_t j = 0;
-    while (j + 1 < window_.size() && window_[j + 1].pose.stamp_s <= last_estimate_s_) ++j;
+    const std::size_t j = last_at_or_before(last_estimate_s_);
     if (!window_.empty() && window_[j].pose.stamp_s <= last_estimate_s_) {
       for (std::size_t k = 0; k < j; ++k) window_.pop_front();
     }

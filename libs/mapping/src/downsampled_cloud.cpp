@@ -22,10 +22,18 @@ inline VoxelKey block_key(const VoxelKey& voxel) {
   return VoxelKey{block_of(voxel.x), block_of(voxel.y), block_of(voxel.z)};
 }
 
+// Coordinates of a voxel inside its block, each in [0, kEdge).
+inline std::array<std::int32_t, 3> local_of(const VoxelKey& voxel, const VoxelKey& block) {
+  return {voxel.x - kEdge * block.x, voxel.y - kEdge * block.y, voxel.z - kEdge * block.z};
+}
+
 // Bit of a voxel in its block's mask: x + 8y + 64z of the local coordinates.
-inline int voxel_bit(const VoxelKey& voxel, const VoxelKey& block) {
-  return (voxel.x - kEdge * block.x) + kEdge * (voxel.y - kEdge * block.y) +
-         kEdge * kEdge * (voxel.z - kEdge * block.z);
+inline int voxel_bit(const std::array<std::int32_t, 3>& local) {
+  return local[0] + kEdge * local[1] + kEdge * kEdge * local[2];
+}
+
+inline bool bit_set(const std::array<std::uint64_t, 8>& mask, int bit) {
+  return (mask[static_cast<std::size_t>(bit >> 6)] >> (bit & 63)) & 1u;
 }
 
 // Number of set bits before `bit`: the index of that voxel's point in its block.
@@ -63,12 +71,10 @@ std::size_t DownsampledCloud::insert(const std::vector<Eigen::Vector3d>& points_
     if (!voxel_key_in_range(p, max_abs_m_)) continue;  // NaN, ±inf and absurd coordinates
     const VoxelKey voxel = voxel_key(p, inv_voxel_size_);
     const VoxelKey bkey = block_key(voxel);
-    const std::array<std::int32_t, 3> local{voxel.x - kEdge * bkey.x, voxel.y - kEdge * bkey.y,
-                                            voxel.z - kEdge * bkey.z};
-    const int bit = voxel_bit(voxel, bkey);
-    const std::uint64_t mask = std::uint64_t{1} << (bit & 63);
+    const std::array<std::int32_t, 3> local = local_of(voxel, bkey);
+    const int bit = voxel_bit(local);
     if (const std::uint32_t* existing = index_.find(bkey)) {
-      if (blocks_[*existing].occupied[static_cast<std::size_t>(bit >> 6)] & mask) continue;
+      if (bit_set(blocks_[*existing].occupied, bit)) continue;
     }
     // Only a point that would open a voxel pays for the neighbour test.
     if (min_spacing2_ > 0.0 && near_neighbor(voxel, p)) continue;
@@ -79,7 +85,7 @@ std::size_t DownsampledCloud::insert(const std::vector<Eigen::Vector3d>& points_
       blocks_.back().key = bkey;
     }
     Block& block = blocks_[*slot];
-    block.occupied[static_cast<std::size_t>(bit >> 6)] |= mask;
+    block.occupied[static_cast<std::size_t>(bit >> 6)] |= std::uint64_t{1} << (bit & 63);
     // Quantise the offset from the block corner, clamped into the voxel the key names, so that
     // rounding at a voxel face never moves a point into a neighbour.
     const Eigen::Vector3d corner = voxel_origin(bkey, block_edge_m_);
@@ -115,10 +121,8 @@ bool DownsampledCloud::find_point(const VoxelKey& voxel, Eigen::Vector3d& p) con
   const std::uint32_t* index = index_.find(bkey);
   if (index == nullptr) return false;
   const Block& b = blocks_[*index];
-  const int bit = voxel_bit(voxel, bkey);
-  if (!(b.occupied[static_cast<std::size_t>(bit >> 6)] & (std::uint64_t{1} << (bit & 63)))) {
-    return false;
-  }
+  const int bit = voxel_bit(local_of(voxel, bkey));
+  if (!bit_set(b.occupied, bit)) return false;
   p = point_of(b, b.points[rank(b.occupied, bit)]);
   return true;
 }

@@ -71,6 +71,8 @@ class ReferenceSelector {
     TumPose pose;
   };
   void resolve(bool final);
+  /// Index in window_ of the last reference at or before t (0 if none is).
+  std::size_t last_at_or_before(double t_s) const;
 
   double max_dt_s_;
   std::deque<Sample> window_;    ///< recent reference poses still needed

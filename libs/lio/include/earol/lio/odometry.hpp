@@ -99,8 +99,9 @@ class Odometry {
   }
   /// The last scan's downsampled, deskewed points in the world frame (what entered the map).
   const std::vector<Vec3>& last_scan_world() const { return scan_world_out_; }
-  /// The separate downsampled global map (for map.pcd), world frame: one point per
-  /// `export_voxel_m` voxel, the first seen (positions quantised to 1/65536 of 8 voxels).
+  /// The separate downsampled global map (for map.pcd), world frame: at most one point per
+  /// `export_voxel_m` voxel, the first seen, none closer than a voxel to another (positions
+  /// quantised to 1/65536 of 8 voxels).
   std::vector<Vec3> global_map_points() const;
   /// The global map itself, in the filter's map frame.
   const mapping::DownsampledCloud& global_map() const { return global_map_; }
@@ -165,7 +166,7 @@ class Odometry {
   // Maps.
   mapping::VoxelHashMap map_;
   CoarseLayer coarse_;
-  mapping::DownsampledCloud global_map_;  ///< first point per export voxel (map.pcd)
+  mapping::DownsampledCloud global_map_;  ///< the export map (map.pcd)
   int scans_since_eviction_ = 0;
 
   // Per-scan buffers, reused.
