@@ -40,6 +40,7 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   EAROL_LIO_KEY(init_bias_acc_std);
   EAROL_LIO_KEY(init_bias_gyro_std);
   EAROL_LIO_KEY(init_gravity_std);
+  EAROL_LIO_KEY(voxel_centroids);
   EAROL_LIO_KEY(map_voxel_m);
   EAROL_LIO_KEY(map_points_per_voxel);
   EAROL_LIO_KEY(keep_global_map);

@@ -122,30 +122,47 @@ void build_motion_table(const std::vector<ImuSample>& imu, const NavState& x0, b
   push_node(nodes, imu.back().stamp_s, R, p, v, omega_last, a_last);
 }
 
-void pose_at(const std::vector<MotionNode>& nodes, double t_s, Mat3& R_world_imu,
-             Vec3& p_world_imu) {
-  EAROL_ASSERT(!nodes.empty());
-  // The last node with t_j ≤ t (the first node when t precedes the table).
-  auto it = std::upper_bound(nodes.begin(), nodes.end(), t_s,
-                             [](double t, const MotionNode& n) { return t < n.t_s; });
-  const MotionNode& n = (it == nodes.begin()) ? nodes.front() : *(it - 1);
+namespace {
+/// The node that holds at t: the last with t_j ≤ t (the first when t precedes the table).
+std::size_t node_at(const std::vector<MotionNode>& nodes, double t_s) {
+  const auto it = std::upper_bound(nodes.begin(), nodes.end(), t_s,
+                                   [](double t, const MotionNode& n) { return t < n.t_s; });
+  return it == nodes.begin() ? 0 : static_cast<std::size_t>(it - nodes.begin()) - 1;
+}
+
+void pose_from_node(const MotionNode& n, double t_s, Mat3& R_world_imu, Vec3& p_world_imu) {
   const double dt = t_s - n.t_s;
   R_world_imu = n.R_world_imu * so3::exp(n.omega_imu * dt);
   p_world_imu = n.p_world_imu + n.v_world * dt + 0.5 * n.a_world * dt * dt;
+}
+}  // namespace
+
+void pose_at(const std::vector<MotionNode>& nodes, double t_s, Mat3& R_world_imu,
+             Vec3& p_world_imu) {
+  EAROL_ASSERT(!nodes.empty());
+  pose_from_node(nodes[node_at(nodes, t_s)], t_s, R_world_imu, p_world_imu);
 }
 
 void deskew_points(const std::vector<MotionNode>& nodes, double t_end_s,
                    const std::vector<double>& t_s, std::vector<Vec3>& p_imu) {
   EAROL_CHECK(t_s.size() == p_imu.size(), "deskew: " << t_s.size() << " stamps for "
                                                      << p_imu.size() << " points");
+  EAROL_ASSERT(!nodes.empty());
   Mat3 R_end;
   Vec3 p_end;
   pose_at(nodes, t_end_s, R_end, p_end);
   const Mat3 R_end_T = R_end.transpose();
   Mat3 R;
   Vec3 p;
+  // Scans arrive in time order, so the node of the previous point usually holds for the
+  // next one too; the search runs only when the time leaves its interval.
+  std::size_t j = 0;
   for (std::size_t i = 0; i < p_imu.size(); ++i) {
-    pose_at(nodes, t_s[i], R, p);
+    const double t = t_s[i];
+    const bool in_interval = (j == 0 || nodes[j].t_s <= t) &&
+                             (j + 1 == nodes.size() || t < nodes[j + 1].t_s);
+    if (!in_interval) j = node_at(nodes, t);
+    pose_from_node(nodes[j], t, R, p);
     p_imu[i] = R_end_T * (R * p_imu[i] + p - p_end);
   }
 }

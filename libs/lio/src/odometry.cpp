@@ -376,23 +376,35 @@ void Odometry::preprocess(const LidarScan& scan, ScanResult& r) {
 }
 
 void Odometry::downsample_and_deskew(double t_end_s, ScanResult& r) {
-  const std::vector<std::uint32_t>& kept = voxel_filter_.filter(raw_imu_, voxel_size_m_);
-  pts_imu_.clear();
-  pts_t_.clear();
-  for (const std::uint32_t i : kept) {
-    pts_imu_.push_back(raw_imu_[i]);
-    pts_t_.push_back(raw_t_[i]);
+  std::size_t occupied = 0;
+  if (config_.voxel_centroids) {
+    // FAST-LIO2: deskew every return, then one centroid per voxel (pcl::VoxelGrid).
+    deskewed_imu_ = raw_imu_;
+    deskew_points(nodes_, t_end_s, raw_t_, deskewed_imu_);
+    centroid_filter_.apply(deskewed_imu_, voxel_size_m_, pts_imu_, nullptr,
+                           mapping::VoxelRepresentative::kCentroid);
+    occupied = pts_imu_.size();
+  } else {
+    // The first return of each voxel, then only the kept points are deskewed.
+    const std::vector<std::uint32_t>& kept = voxel_filter_.filter(raw_imu_, voxel_size_m_);
+    pts_imu_.clear();
+    pts_t_.clear();
+    for (const std::uint32_t i : kept) {
+      pts_imu_.push_back(raw_imu_[i]);
+      pts_t_.push_back(raw_t_[i]);
+    }
+    occupied = kept.size();
+    deskew_points(nodes_, t_end_s, pts_t_, pts_imu_);
   }
   r.downsampled_points = static_cast<int>(pts_imu_.size());
   r.voxel_size_m = voxel_size_m_;
-  if (config_.adaptive_voxel && !kept.empty()) {
+  if (config_.adaptive_voxel && occupied > 0) {
     // EAROL Eq. (12) with N = raw points per occupied voxel (PAPER-NOTES).
-    const double density = static_cast<double>(raw_imu_.size()) / kept.size();
+    const double density = static_cast<double>(raw_imu_.size()) / occupied;
     voxel_size_m_ = adapt_voxel_size(voxel_size_m_, density, config_.adaptive_target_density,
                                      config_.adaptive_eta, config_.adaptive_min_voxel_m,
                                      config_.adaptive_max_voxel_m);
   }
-  deskew_points(nodes_, t_end_s, pts_t_, pts_imu_);
 }
 
 bool Odometry::linearize(const NavState& x, bool research, LinearizedMeasurement& lin,

@@ -56,6 +56,13 @@ struct Config {
 
   // --- Map and downsampling ---------------------------------------------------------------
   double filter_size_surf = 0.3;   ///< voxel edge of the scan downsampling [m] (FAST-LIO key)
+  /// How a scan voxel is represented. true (default, both modes): FAST-LIO2's order, every
+  /// return deskewed and then one centroid per voxel, as pcl::VoxelGrid gives; the range noise
+  /// averages over the voxel's returns. Tilted maze seeds 1–6: ATE 0.017 m on each with the
+  /// first return → 0.009–0.018 m, z drift lower on 5 of 6 (benchmarks/RESULTS.md "lio",
+  /// session 6). false: the first return of each voxel, and only the kept points deskewed
+  /// (cheaper; a real measured point with its own time).
+  bool voxel_centroids = true;
   /// Min spacing of points in the matching map [m] (FAST-LIO key). 0.15 m, half the scan
   /// voxel: with σ = 2 cm range noise the planes fitted to 5 map points 0.3 m apart tilted the
   /// tilted-mount registrations (maze ATE 0.022–0.030 m at 0.3 m, 0.017 m at 0.15 m on seeds

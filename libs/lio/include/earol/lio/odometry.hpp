@@ -28,6 +28,7 @@
 #include "earol/lio/registration.hpp"
 #include "earol/lio/voxel_filter.hpp"
 #include "earol/mapping/downsampled_cloud.hpp"
+#include "earol/mapping/voxel_filter.hpp"
 #include "earol/mapping/voxel_map.hpp"
 
 namespace earol::lio {
@@ -180,6 +181,8 @@ class Odometry {
   std::vector<Vec3> scan_views_;      ///< their view directions (towards the LiDAR), map frame
   std::vector<Vec3> scan_world_out_;  ///< the same in the levelled world frame
   VoxelFilter voxel_filter_;
+  mapping::VoxelDownsampler centroid_filter_;  ///< Config::voxel_centroids
+  std::vector<Vec3> deskewed_imu_;             ///< every return, deskewed (voxel_centroids)
   double voxel_size_m_ = 0.3;
   MatchOptions match_options_;
   MatchCache match_cache_;

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
-/// Scan downsampling: one point per voxel (the first return that falls in it, which keeps
-/// its real time stamp for deskewing), and the adaptive voxel size of EAROL Eq. (12).
+/// Scan downsampling with the first return per voxel (which keeps its real time stamp, so
+/// that only the kept points need deskewing; `Config::voxel_centroids = false`; the default
+/// centroids come from mapping::VoxelDownsampler), and the adaptive voxel size of EAROL
+/// Eq. (12).
 ///
 /// Eq. (12), d_new = d_old·exp(−η (N_current − N_target)/N_target), with N a *density*
 /// (raw points per occupied voxel at the current size, PAPER-NOTES): a dense scan gets finer
