@@ -829,13 +829,26 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (out.changed) {
         if (out.mode == nmpc::FlightMode::kTakeoff || out.mode == nmpc::FlightMode::kHover ||
             out.mode == nmpc::FlightMode::kLand || out.mode == nmpc::FlightMode::kFailsafe) {
+          // The reference starts at the vehicle's velocity: a hover entered in flight (the
+          // odometry reported lost mid-mission) as a step to rest at the hold point made the
+          // NMPC saturate its body rates and tumble the vehicle (maze seed 3, 0.83 m/s:
+          // roll ±40–80°, session 6). It brakes at about kBrakeMps2 instead.
+          constexpr double kBrakeMps2 = 2.0;
+          const Eigen::Vector3d v_est =
+              estimate.v_world.allFinite() ? estimate.v_world : Eigen::Vector3d::Zero();
+          const double speed = v_est.norm();
           Eigen::Vector3d goal = out.hold_position_world;
           if (out.mode == nmpc::FlightMode::kLand || out.mode == nmpc::FlightMode::kFailsafe) {
             goal = Eigen::Vector3d(p_est.x(), p_est.y(), ground_z + qc.gear_height_m - 0.2);
+          } else if (out.mode == nmpc::FlightMode::kHover) {
+            // Hold where the vehicle comes to rest: the quintic that stops over d = v T / 2
+            // has its peak deceleration 1.5 v / T, so d = 0.75 v² / a.
+            goal += v_est * (0.75 * speed / kBrakeMps2);
           }
           const double dist = (goal - p_est).norm();
-          const double dur = std::max(1.0, 1.875 * dist / fsm_cfg.land_speed_mps);
-          hold_traj = Trajectory::rest_to_rest(p_est, goal, dur);
+          const double dur = std::max({1.0, 1.875 * dist / fsm_cfg.land_speed_mps,
+                                       1.5 * speed / kBrakeMps2});
+          hold_traj = Trajectory::moving_to_rest(p_est, v_est, goal, dur);
           hold_traj.set_start_time_s(t);
           yaw_profile = nmpc::constant_yaw(yaw_est);
           if (out.mode == nmpc::FlightMode::kHover && last_mode == nmpc::FlightMode::kMission && mission_complete) {

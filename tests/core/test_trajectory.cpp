@@ -47,6 +47,31 @@ TEST(Trajectory, RestToRestIsAtRestAtBothEndsAndReachesTheGoal) {
   EXPECT_NEAR(traj.velocity(1.0).norm(), 15.0 / 8.0 * (b - a).norm() / 2.0, 1e-12);
 }
 
+TEST(Trajectory, MovingToRestMeetsItsBoundaryConditions) {
+  const Eigen::Vector3d a(1, 2, 3), v(0.8, -0.3, 0.1), b(1.5, 1.8, 3.0);
+  const double T = 1.6;
+  const earol::Trajectory traj = earol::Trajectory::moving_to_rest(a, v, b, T);
+  EXPECT_LT((traj.position(0) - a).norm(), 1e-12);
+  EXPECT_LT((traj.velocity(0) - v).norm(), 1e-12);
+  EXPECT_LT(traj.acceleration(0).norm(), 1e-12);
+  EXPECT_LT((traj.position(T) - b).norm(), 1e-12);
+  EXPECT_LT(traj.velocity(T).norm(), 1e-12);
+  EXPECT_LT(traj.acceleration(T).norm(), 1e-12);
+  // At rest at the start it is the rest-to-rest quintic.
+  const earol::Trajectory r2r = earol::Trajectory::rest_to_rest(a, b, T);
+  const earol::Trajectory m2r = earol::Trajectory::moving_to_rest(a, Eigen::Vector3d::Zero(), b, T);
+  for (double t = 0.0; t <= T; t += 0.1) {
+    EXPECT_LT((r2r.position(t) - m2r.position(t)).norm(), 1e-12) << t;
+  }
+  // Stopping over d = v T / 2: the speed falls monotonically as v (1 − 3s² + 2s³), s = t / T
+  // (the cubic Hermite blend, derived by hand).
+  const earol::Trajectory stop = earol::Trajectory::moving_to_rest(a, v, a + 0.5 * T * v, T);
+  for (double t = 0.0; t <= T; t += 0.05) {
+    const double s = t / T;
+    EXPECT_LT((stop.velocity(t) - v * (1.0 - 3.0 * s * s + 2.0 * s * s * s)).norm(), 1e-12) << t;
+  }
+}
+
 TEST(Trajectory, LocatesPiecesAndClampsTime) {
   earol::Trajectory traj;
   earol::Trajectory::Coefficients c = earol::Trajectory::Coefficients::Zero(3, 2);

@@ -53,6 +53,25 @@ class Trajectory {
     return traj;
   }
 
+  /// A quintic from position a at velocity v_a (zero acceleration) to rest at b after
+  /// `duration_s`: the reference that stops a vehicle in motion without a velocity step.
+  /// With v_a = 0 it is `rest_to_rest`. Boundary conditions p(0) = a, ṗ(0) = v_a,
+  /// p̈(0) = 0, p(T) = b, ṗ(T) = p̈(T) = 0.
+  static Trajectory moving_to_rest(const Eigen::Vector3d& a, const Eigen::Vector3d& v_a,
+                                   const Eigen::Vector3d& b, double duration_s) {
+    Trajectory traj;
+    Coefficients c = Coefficients::Zero(3, 6);
+    const Eigen::Vector3d d = b - a;
+    const double T = duration_s;
+    c.col(0) = a;
+    c.col(1) = v_a;
+    c.col(3) = (20.0 * d - 12.0 * v_a * T) / (2.0 * T * T * T);
+    c.col(4) = (-30.0 * d + 16.0 * v_a * T) / (2.0 * T * T * T * T);
+    c.col(5) = (12.0 * d - 6.0 * v_a * T) / (2.0 * T * T * T * T * T);
+    traj.add_piece(T, c);
+    return traj;
+  }
+
   /// A constant point held for `duration_s`.
   static Trajectory hold(const Eigen::Vector3d& p, double duration_s) {
     Trajectory traj;
