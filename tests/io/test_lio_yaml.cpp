@@ -151,6 +151,13 @@ TEST(LioYaml, TheViewConsistentMapIsAKey) {
   EXPECT_TRUE(rc.lio.robust_kernel);  // the others keep their defaults
 }
 
+TEST(LioYaml, TheScanVoxelRepresentativeIsAKey) {
+  EXPECT_TRUE(LioRunConfig{}.lio.voxel_centroids);  // FAST-LIO2's centroids by default
+  const LioRunConfig rc =
+      load_lio_config(write_temp("centroids", "earol:\n  voxel_centroids: false\n"), LioRunConfig{});
+  EXPECT_FALSE(rc.lio.voxel_centroids);
+}
+
 /// A file that must be rejected: its text, the line and the key the message must name.
 struct BadFile {
   std::string name, yaml;

@@ -204,5 +204,46 @@ TEST(Deskew, UndoesConstantMotion) {
   }
 }
 
+TEST(Deskew, TimeOrderedScanMatchesPosePerPoint) {
+  // deskew_points follows the node table along a time-ordered scan instead of searching it
+  // per point; on a scan in time order, with stamps exactly on nodes, repeated stamps, a
+  // step back in time and stamps outside the table, it must give what pose_at gives.
+  std::vector<ImuSample> imu;
+  for (int k = 0; k <= 20; ++k) {
+    ImuSample s;
+    s.stamp_s = 0.005 * k;
+    s.gyro_imu = quadratic_rate(s.stamp_s);
+    s.acc_imu = Vec3(0.3 * std::sin(30.0 * s.stamp_s), 9.81, 0.2);
+    imu.push_back(s);
+  }
+  NavState x0;
+  x0.v_world = Vec3(1.0, 0.5, -0.2);
+  x0.gravity_world = Vec3(0.0, 0.0, -9.81);
+  std::vector<double> ts = {-0.01, 0.0, 0.0, 0.0025};
+  for (int i = 0; i < 400; ++i) ts.push_back(0.00025 * i);
+  ts.push_back(0.05);
+  ts.push_back(0.02);  // a step back
+  ts.push_back(0.1);
+  ts.push_back(0.12);  // after the table
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-8.0, 8.0);
+  for (const bool bezier : {false, true}) {
+    std::vector<MotionNode> nodes;
+    build_motion_table(imu, x0, bezier, 4, nodes);
+    std::vector<Vec3> pts;
+    for (std::size_t i = 0; i < ts.size(); ++i) pts.push_back(Vec3(u(rng), u(rng), u(rng)));
+    const std::vector<Vec3> raw = pts;
+    deskew_points(nodes, 0.1, ts, pts);
+    Mat3 R_end, R;
+    Vec3 p_end, p;
+    pose_at(nodes, 0.1, R_end, p_end);
+    for (std::size_t i = 0; i < ts.size(); ++i) {
+      pose_at(nodes, ts[i], R, p);
+      const Vec3 expected = R_end.transpose() * (R * raw[i] + p - p_end);
+      EXPECT_LT((pts[i] - expected).norm(), 1e-12) << (bezier ? "bezier" : "constant") << " t=" << ts[i];
+    }
+  }
+}
+
 }  // namespace
 }  // namespace earol::lio

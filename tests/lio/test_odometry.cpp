@@ -3,8 +3,11 @@
 // IMU gaps — counted, never a crash.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <random>
 
 #include "earol/lio/odometry.hpp"
 #include "earol/lio/run_recorder.hpp"
@@ -83,6 +86,70 @@ TEST(Odometry, BadInputIsCountedNotFatal) {
   // At rest the body stays where it started, level.
   EXPECT_LT(s.T_world_body.translation().norm(), 0.05);
   EXPECT_LT(std::abs(so3::roll_pitch_yaw(s.T_world_body.linear())(1)), 1e-3);
+}
+
+TEST(Odometry, ScanVoxelsAreTheCentroidsOfTheirReturns) {
+  // A level sensor at rest over a floor 1 m below it, 2 cm range noise. With voxel_centroids
+  // each 0.3 m voxel is the mean of its returns (brute force below), which averages the noise
+  // down; with the first return the noise stays.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uxy(-1.5, 1.5), ut(0.0, 0.1);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  LidarScan scan;
+  scan.stamp_s = 101.5;
+  scan.duration_s = 0.1;
+  for (int i = 0; i < 6000; ++i) {
+    LidarPoint p;
+    p.x = static_cast<float>(uxy(rng));
+    p.y = static_cast<float>(uxy(rng));
+    p.z = static_cast<float>(-1.0 + noise(rng));
+    p.time_offset_s = static_cast<float>(ut(rng));
+    scan.points.push_back(p);
+  }
+  double rms[2] = {0.0, 0.0};
+  for (const bool centroids : {false, true}) {
+    Config c = Config::earol();
+    c.T_body_imu = Eigen::Isometry3d::Identity();
+    c.T_imu_lidar = Eigen::Isometry3d::Identity();
+    c.adaptive_voxel = false;  // the voxel stays at filter_size_surf
+    c.voxel_centroids = centroids;
+    Odometry odom(c);
+    double t = 100.0;
+    for (; t < 101.4; t += 0.005) odom.push_imu(rest_sample(t, Mat3::Identity()));
+    ASSERT_TRUE(odom.initialized());
+    odom.push_scan(scan);
+    for (; t < 101.8; t += 0.005) odom.push_imu(rest_sample(t, Mat3::Identity()));
+    ASSERT_EQ(odom.stats().scans_processed, 1);
+    // Brute force: the voxels of the returns and their means.
+    std::map<std::array<long, 3>, std::pair<Vec3, int>> voxels;
+    for (const LidarPoint& lp : scan.points) {
+      const Vec3 q = lp.position();
+      const std::array<long, 3> key = {std::lround(std::floor(q.x() / c.filter_size_surf)),
+                                       std::lround(std::floor(q.y() / c.filter_size_surf)),
+                                       std::lround(std::floor(q.z() / c.filter_size_surf))};
+      auto& [sum, n] = voxels[key];
+      if (n == 0) sum.setZero();
+      sum += q;
+      ++n;
+    }
+    const std::vector<Vec3>& kept = odom.last_scan_world();
+    ASSERT_EQ(kept.size(), voxels.size()) << "one point per occupied voxel";
+    double sq = 0.0;
+    for (const Vec3& q : kept) {
+      sq += square(q.z() + 1.0);
+      if (!centroids) continue;
+      const std::array<long, 3> key = {std::lround(std::floor(q.x() / c.filter_size_surf)),
+                                       std::lround(std::floor(q.y() / c.filter_size_surf)),
+                                       std::lround(std::floor(q.z() / c.filter_size_surf))};
+      const auto it = voxels.find(key);
+      ASSERT_NE(it, voxels.end());
+      EXPECT_LT((q - it->second.first / it->second.second).norm(), 1e-4);  // float input
+    }
+    rms[centroids] = std::sqrt(sq / kept.size());
+  }
+  EXPECT_GT(rms[0], 0.015);  // the first return keeps the 2 cm noise
+  EXPECT_LT(rms[0], 0.025);
+  EXPECT_LT(rms[1], 0.3 * rms[0]) << "first return " << rms[0] << " m, centroid " << rms[1] << " m";
 }
 
 TEST(Odometry, ScansBeforeInitialisationAreSkipped) {
