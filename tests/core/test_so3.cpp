@@ -44,6 +44,16 @@ TEST(So3, ExpMatchesEigenAngleAxis) {
   }
 }
 
+TEST(So3, RotateMatchesEigenAngleAxisOnVectors) {
+  const Vec3 v(0.7, -2.5, 1.3);
+  for (const Vec3& w : sample_rotation_vectors()) {
+    const double theta = w.norm();
+    const Mat3 ref = theta > 0 ? Eigen::AngleAxisd(theta, w / theta).toRotationMatrix()
+                               : Mat3::Identity();
+    EXPECT_LT((earol::so3::rotate(w, v) - ref * v).norm(), 1e-12 * v.norm()) << w.transpose();
+  }
+}
+
 TEST(So3, LogInvertsExpIncludingNearPi) {
   for (const Vec3& w : sample_rotation_vectors()) {
     const Vec3 back = earol::so3::log(earol::so3::exp(w));

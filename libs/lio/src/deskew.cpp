@@ -152,8 +152,20 @@ void deskew_points(const std::vector<MotionNode>& nodes, double t_end_s,
   Vec3 p_end;
   pose_at(nodes, t_end_s, R_end, p_end);
   const Mat3 R_end_T = R_end.transpose();
-  Mat3 R;
-  Vec3 p;
+  // Each node's motion expressed in the end frame once, so that a point at τ = t_j + dt is
+  //   R_endᵀ(R_j Exp(ω_j dt) p + p_j + v_j dt + ½ a_j dt² − p_end)
+  //   = A_j Exp(ω_j dt) p + b_j + c_j dt + d_j dt²,
+  // with only the rotation of the point itself left per point.
+  struct InEnd {
+    Mat3 A;
+    Vec3 b, c, d;
+  };
+  std::vector<InEnd> in_end(nodes.size());
+  for (std::size_t j = 0; j < nodes.size(); ++j) {
+    const MotionNode& n = nodes[j];
+    in_end[j] = InEnd{R_end_T * n.R_world_imu, R_end_T * (n.p_world_imu - p_end),
+                      R_end_T * n.v_world, 0.5 * (R_end_T * n.a_world)};
+  }
   // Scans arrive in time order, so the node of the previous point usually holds for the
   // next one too; the search runs only when the time leaves its interval.
   std::size_t j = 0;
@@ -162,8 +174,9 @@ void deskew_points(const std::vector<MotionNode>& nodes, double t_end_s,
     const bool in_interval = (j == 0 || nodes[j].t_s <= t) &&
                              (j + 1 == nodes.size() || t < nodes[j + 1].t_s);
     if (!in_interval) j = node_at(nodes, t);
-    pose_from_node(nodes[j], t, R, p);
-    p_imu[i] = R_end_T * (R * p_imu[i] + p - p_end);
+    const double dt = t - nodes[j].t_s;
+    const InEnd& e = in_end[j];
+    p_imu[i] = e.A * so3::rotate(nodes[j].omega_imu * dt, p_imu[i]) + e.b + dt * (e.c + dt * e.d);
   }
 }
 

@@ -81,6 +81,14 @@ inline Mat3 exp(const Vec3& w, Mat3* J_R_w = nullptr) {
   return Mat3::Identity() + detail::sinc(theta) * W + detail::one_minus_cos_over_t2(theta) * W * W;
 }
 
+/// Exp(w)·v without forming the matrix (Rodrigues on the vector): what deskewing needs per
+/// point, where the rotation changes with every point.
+inline Vec3 rotate(const Vec3& w, const Vec3& v) {
+  const double theta = w.norm();
+  const Vec3 wv = w.cross(v);
+  return v + detail::sinc(theta) * wv + detail::one_minus_cos_over_t2(theta) * w.cross(wv);
+}
+
 /// Log: rotation matrix → rotation vector in [0, π]. J_w_R is the inverse right Jacobian.
 inline Vec3 log(const Mat3& R, Mat3* J_w_R = nullptr) {
   // The quaternion route is stable at every angle, including near π.
