@@ -17,3 +17,4 @@ mapping:
   extrinsic_R: [1, 0, 0, 0, 1, 0, 0, 0, 1]
 earol:
   mode: baseline
+  voxel_centroids: true           # pcl::VoxelGrid centroids of the deskewed scan, as FAST-LIO2

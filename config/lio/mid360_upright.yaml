@@ -27,5 +27,6 @@ mapping:
 earol:
   mode: earol                     # earol (all additions) | baseline (FAST-LIO2-equivalent)
   init_duration_s: 1.0            # [s] at rest before the filter starts
+  voxel_centroids: true           # scan voxel = centroid of its deskewed returns (FAST-LIO2); false: first return
   degeneracy_lambda: 10.0
   adaptive_target_density: 3.0    # raw points per occupied voxel
