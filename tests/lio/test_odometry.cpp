@@ -76,6 +76,15 @@ TEST(Odometry, BadInputIsCountedNotFatal) {
   odom.push_imu(rest_sample(t, R_bi));
   EXPECT_EQ(odom.stats().imu_gaps, 1);
   EXPECT_NEAR(odom.stats().imu_max_gap_s, 0.305, 1e-9);
+  {
+    // One unknown acceleration over the gap moves position and velocity together: the
+    // inflated covariance correlates them per axis (½·a·dt² and a·dt, correlation ≈ 1).
+    const Eigen::Matrix<double, 18, 18>& P = odom.state().covariance;
+    for (int i = 0; i < 3; ++i) {
+      const double rho = P(kP + i, kV + i) / std::sqrt(P(kP + i, kP + i) * P(kV + i, kV + i));
+      EXPECT_GT(rho, 0.95) << "axis " << i;
+    }
+  }
   // A clock jump re-anchors without propagating across it.
   t += 50.0;
   odom.push_imu(rest_sample(t, R_bi));

@@ -40,12 +40,18 @@ mapping::DownsampledCloudConfig global_map_config(const Config& c) {
 
 /// Across an IMU gap the motion is unknown: the mean of the two bracketing samples is held,
 /// and the covariance grows by what an unmodelled acceleration of up to `a_max` could do
-/// (position ½·a·dt², velocity a·dt), so that the next scans may pull the state back.
+/// (position ½·a·dt², velocity a·dt), so that the next scans may pull the state back. One
+/// unknown acceleration moves both, so the two errors are fully correlated per axis: without
+/// the p–v term the first post-gap registrations corrected the position and left the
+/// velocity wrong (maze seed 3, a 0.3 s gap: ATE 0.25 → 0.09 m over the flight, RESULTS.md
+/// "flight stack", session 6).
 void inflate_for_gap(Mat18& P, double dt_s, double a_max_mps2) {
   const double sp = 0.5 * a_max_mps2 * dt_s * dt_s;
   const double sv = a_max_mps2 * dt_s;
   P.block<3, 3>(kP, kP).diagonal().array() += sp * sp;
   P.block<3, 3>(kV, kV).diagonal().array() += sv * sv;
+  P.block<3, 3>(kP, kV).diagonal().array() += sp * sv;
+  P.block<3, 3>(kV, kP).diagonal().array() += sp * sv;
 }
 
 }  // namespace
