@@ -876,18 +876,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         replan_now = false;
         ScopedTimer timer(summary.timing["planner"]);
         const double tau = have_plan ? t - plan.trajectory.start_time_s() : 0.0;
-        // A fresh plan continues the motion of the hold reference the controller was tracking
-        // (at rest once a take-off or hover has settled). Starting it at rest while a hover was
-        // still braking stepped the reference velocity, and the NMPC saturated its rates
-        // (outdoor seed 1 resuming 1 s after an IMU gap at 1.3 m/s: roll 31°, −40°; session 6).
-        const bool from_hold = !have_plan && !hold_traj.empty();
-        const double tau_hold = t - hold_traj.start_time_s();
-        const Eigen::Vector3d v0 = have_plan     ? plan.trajectory.velocity(tau)
-                                   : from_hold ? hold_traj.velocity(tau_hold)
-                                                 : Eigen::Vector3d::Zero();
-        const Eigen::Vector3d a0 = have_plan     ? plan.trajectory.acceleration(tau)
-                                   : from_hold ? hold_traj.acceleration(tau_hold)
-                                                 : Eigen::Vector3d::Zero();
+        const Eigen::Vector3d v0 = have_plan ? plan.trajectory.velocity(tau) : Eigen::Vector3d::Zero();
+        const Eigen::Vector3d a0 = have_plan ? plan.trajectory.acceleration(tau) : Eigen::Vector3d::Zero();
         const Eigen::Vector3d p0 = have_plan ? plan.trajectory.position(tau) : p_est;
         const traj::KinematicState start = traj_state(p0, v0, a0);
         // Global route on the global grid, then a local goal inside the ESDF window.
