@@ -837,18 +837,37 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           const Eigen::Vector3d v_est =
               estimate.v_world.allFinite() ? estimate.v_world : Eigen::Vector3d::Zero();
           const double speed = v_est.norm();
+          // Where braking at kBrakeMps2 brings it to rest: the quintic that stops over
+          // d = v T / 2 peaks at 1.5 v / T, so T = 1.5 v / a and d = 0.75 v² / a.
+          const double t_brake_s = 1.5 * speed / kBrakeMps2;
+          const Eigen::Vector3d p_stop = p_est + v_est * (0.5 * t_brake_s);
+          const bool landing =
+              out.mode == nmpc::FlightMode::kLand || out.mode == nmpc::FlightMode::kFailsafe;
+          const bool brake_first = landing && speed > 0.1;
           Eigen::Vector3d goal = out.hold_position_world;
-          if (out.mode == nmpc::FlightMode::kLand || out.mode == nmpc::FlightMode::kFailsafe) {
-            goal = Eigen::Vector3d(p_est.x(), p_est.y(), ground_z + qc.gear_height_m - 0.2);
+          if (landing) {
+            const Eigen::Vector3d above = brake_first ? p_stop : p_est;
+            goal = Eigen::Vector3d(above.x(), above.y(), ground_z + qc.gear_height_m - 0.2);
           } else if (out.mode == nmpc::FlightMode::kHover) {
-            // Hold where the vehicle comes to rest: the quintic that stops over d = v T / 2
-            // has its peak deceleration 1.5 v / T, so d = 0.75 v² / a.
-            goal += v_est * (0.75 * speed / kBrakeMps2);
+            goal += v_est * (0.75 * speed / kBrakeMps2);  // hold where it comes to rest
           }
-          const double dist = (goal - p_est).norm();
-          const double dur = std::max({1.0, 1.875 * dist / fsm_cfg.land_speed_mps,
-                                       1.5 * speed / kBrakeMps2});
-          hold_traj = Trajectory::moving_to_rest(p_est, v_est, goal, dur);
+          if (brake_first) {
+            // Brake to rest first, then descend: one quintic over the long descent would carry
+            // the horizontal speed out and back (0.27 m on bench paper's track seed 8, which
+            // grazed a wall at 2 mm while landing; session 6).
+            const Trajectory brake = Trajectory::moving_to_rest(p_est, v_est, p_stop, t_brake_s);
+            const double dist = (goal - p_stop).norm();
+            const Trajectory descent = Trajectory::rest_to_rest(
+                p_stop, goal, std::max(1.0, 1.875 * dist / fsm_cfg.land_speed_mps));
+            hold_traj = Trajectory();
+            hold_traj.add_piece(brake.piece(0).duration_s, brake.piece(0).coeffs);
+            hold_traj.add_piece(descent.piece(0).duration_s, descent.piece(0).coeffs);
+          } else {
+            const double dist = (goal - p_est).norm();
+            const double dur =
+                std::max({1.0, 1.875 * dist / fsm_cfg.land_speed_mps, t_brake_s});
+            hold_traj = Trajectory::moving_to_rest(p_est, v_est, goal, dur);
+          }
           hold_traj.set_start_time_s(t);
           yaw_profile = nmpc::constant_yaw(yaw_est);
           if (out.mode == nmpc::FlightMode::kHover && last_mode == nmpc::FlightMode::kMission && mission_complete) {
