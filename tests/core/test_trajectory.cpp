@@ -57,11 +57,12 @@ TEST(Trajectory, MovingToRestMeetsItsBoundaryConditions) {
   EXPECT_LT((traj.position(T) - b).norm(), 1e-12);
   EXPECT_LT(traj.velocity(T).norm(), 1e-12);
   EXPECT_LT(traj.acceleration(T).norm(), 1e-12);
-  // At rest at the start it is the rest-to-rest quintic.
-  const earol::Trajectory r2r = earol::Trajectory::rest_to_rest(a, b, T);
+  // At rest at the start it is the minimum-jerk blend a + (b − a)(10s³ − 15s⁴ + 6s⁵).
   const earol::Trajectory m2r = earol::Trajectory::moving_to_rest(a, Eigen::Vector3d::Zero(), b, T);
   for (double t = 0.0; t <= T; t += 0.1) {
-    EXPECT_LT((r2r.position(t) - m2r.position(t)).norm(), 1e-12) << t;
+    const double s = t / T;
+    const Eigen::Vector3d expected = a + (b - a) * (10 * s * s * s - 15 * s * s * s * s + 6 * s * s * s * s * s);
+    EXPECT_LT((m2r.position(t) - expected).norm(), 1e-12) << t;
   }
   // Stopping over d = v T / 2: the speed falls monotonically as v (1 − 3s² + 2s³), s = t / T
   // (the cubic Hermite blend, derived by hand).

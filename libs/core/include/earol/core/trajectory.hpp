@@ -41,21 +41,12 @@ class Trajectory {
   /// A straight line from a to b over `duration_s` with a quintic rest-to-rest profile.
   static Trajectory rest_to_rest(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                  double duration_s) {
-    Trajectory traj;
-    Coefficients c = Coefficients::Zero(3, 6);
-    const Eigen::Vector3d d = b - a;
-    const double T = duration_s;
-    c.col(0) = a;
-    c.col(3) = 10.0 * d / (T * T * T);
-    c.col(4) = -15.0 * d / (T * T * T * T);
-    c.col(5) = 6.0 * d / (T * T * T * T * T);
-    traj.add_piece(T, c);
-    return traj;
+    return moving_to_rest(a, Eigen::Vector3d::Zero(), b, duration_s);
   }
 
   /// A quintic from position a at velocity v_a (zero acceleration) to rest at b after
   /// `duration_s`: the reference that stops a vehicle in motion without a velocity step.
-  /// With v_a = 0 it is `rest_to_rest`. Boundary conditions p(0) = a, ṗ(0) = v_a,
+  /// With v_a = 0 it is the rest-to-rest quintic. Boundary conditions p(0) = a, ṗ(0) = v_a,
   /// p̈(0) = 0, p(T) = b, ṗ(T) = p̈(T) = 0.
   static Trajectory moving_to_rest(const Eigen::Vector3d& a, const Eigen::Vector3d& v_a,
                                    const Eigen::Vector3d& b, double duration_s) {
