@@ -384,10 +384,9 @@ void Odometry::preprocess(const LidarScan& scan, ScanResult& r) {
 void Odometry::downsample_and_deskew(double t_end_s, ScanResult& r) {
   std::size_t occupied = 0;
   if (config_.voxel_centroids) {
-    // FAST-LIO2: deskew every return, then one centroid per voxel (pcl::VoxelGrid).
-    deskewed_imu_ = raw_imu_;
-    deskew_points(nodes_, t_end_s, raw_t_, deskewed_imu_);
-    centroid_filter_.apply(deskewed_imu_, voxel_size_m_, pts_imu_, nullptr,
+    // FAST-LIO2: deskew every return (in place), then one centroid per voxel (pcl::VoxelGrid).
+    deskew_points(nodes_, t_end_s, raw_t_, raw_imu_);
+    centroid_filter_.apply(raw_imu_, voxel_size_m_, pts_imu_, nullptr,
                            mapping::VoxelRepresentative::kCentroid);
     occupied = pts_imu_.size();
   } else {

@@ -173,7 +173,7 @@ class Odometry {
   // Per-scan buffers, reused.
   std::vector<ImuSample> segment_;
   std::vector<MotionNode> nodes_;
-  std::vector<Vec3> raw_imu_;
+  std::vector<Vec3> raw_imu_;         ///< valid returns, IMU frame (deskewed in place with voxel_centroids)
   std::vector<double> raw_t_;
   std::vector<Vec3> pts_imu_;
   std::vector<double> pts_t_;
@@ -182,7 +182,6 @@ class Odometry {
   std::vector<Vec3> scan_world_out_;  ///< the same in the levelled world frame
   VoxelFilter voxel_filter_;
   mapping::VoxelDownsampler centroid_filter_;  ///< Config::voxel_centroids
-  std::vector<Vec3> deskewed_imu_;             ///< every return, deskewed (voxel_centroids)
   double voxel_size_m_ = 0.3;
   MatchOptions match_options_;
   MatchCache match_cache_;
