@@ -5,6 +5,7 @@
 #include <random>
 
 #include "earol/yaw/benchmark_scenario.hpp"
+#include "earol/yaw/mount_entropy_source.hpp"
 #include "earol/yaw/layered_graph.hpp"
 
 namespace {
@@ -65,6 +66,37 @@ void BM_PlanWithEntropyMap(benchmark::State& state) {
   state.counters["nodes_expanded"] = static_cast<double>(plan.nodes_expanded);
 }
 BENCHMARK(BM_PlanWithEntropyMap)->Args({10, 72})->Args({20, 180})->Unit(benchmark::kMicrosecond);
+
+/// The same step with the entropy through the mount's FOV at every layer's p(t)
+/// (MountEntropySource on the scene's 100 × 100 × 40 grid at 0.1 m, 5 m box), FOV tracking and
+/// the view constraint. Arg 2 = 1 changes the grid before every plan, so the cell entropies are
+/// refreshed each time (what happens in flight, where every scan changes the grid).
+void BM_PlanWithMountEntropy(benchmark::State& state) {
+  yaw::BenchmarkScenario scene;
+  const yaw::MountVisibility vis{LidarParams{}};
+  const yaw::MountEntropySource source(scene.grid, vis);
+  yaw::YawPlanner planner(yaw::benchmark_config(static_cast<int>(state.range(0)),
+                                                static_cast<int>(state.range(1))));
+  yaw::YawRequest req = scene.request();
+  req.entropy = &source;
+  req.visibility = &vis;
+  yaw::YawPlan plan;
+  const Eigen::Vector3i cell = scene.grid.global_index(Eigen::Vector3d(-3, -3, 0.5));
+  bool toggle = false;
+  for (auto _ : state) {
+    if (state.range(2) != 0) {
+      scene.grid.set_cell(cell, toggle ? mapping::CellState::kFree : mapping::CellState::kUnknown);
+      toggle = !toggle;
+    }
+    planner.plan(req, plan);
+    benchmark::DoNotOptimize(plan.cost);
+  }
+  state.counters["nodes_expanded"] = static_cast<double>(plan.nodes_expanded);
+}
+BENCHMARK(BM_PlanWithMountEntropy)
+    ->Args({10, 72, 0})
+    ->Args({10, 72, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_EntropyTable(benchmark::State& state) {
   // The map side, for scale: one sector table (a pass over the 5 m box), done per map update.

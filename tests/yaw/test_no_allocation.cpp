@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/allocation_counter.hpp"
+#include "earol/core/platform.hpp"
 #include "earol/yaw/yaw_planner.hpp"
 
 namespace {
@@ -39,11 +40,14 @@ TEST(NoAllocation, SteadyStatePlanningDoesNotAllocate) {
       target.p_world = Eigen::Vector3d(3, -2, 0.5);
       target.v_world = Eigen::Vector3d(0.3, 0.4, 0);
       target.tracked = true;
+      target.confidence = 0.8;
       const Ripple entropy;
+      const earol::yaw::MountVisibility vis{earol::LidarParams{}};
       earol::yaw::YawRequest req;
       req.trajectory = &traj;
       req.target = &target;
       req.entropy = &entropy;
+      req.visibility = &vis;  // FOV tracking and the view constraint allocate nothing either
       earol::yaw::YawPlan plan;
       planner.plan(req, plan);  // grows the buffers
       ASSERT_EQ(plan.status, earol::yaw::YawPlan::Status::kOk);

@@ -4,7 +4,9 @@
 
 #include <random>
 
+#include "earol/core/platform.hpp"
 #include "earol/yaw/angles.hpp"
+#include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
 
 namespace {
@@ -35,6 +37,7 @@ earol::TargetEstimate target_at(const Eigen::Vector3d& p, const Eigen::Vector3d&
   t.v_world = v;
   t.stamp_s = stamp;
   t.tracked = true;
+  t.confidence = 1.0;  // β is scaled by the confidence: a confirmed track tracks at full β
   return t;
 }
 
@@ -355,45 +358,180 @@ TEST(YawPlanner, DifferentialBaselineFollowsTheVelocityAndHoldsWhenSlow) {
   for (double y : plan.layer_yaws_rad) EXPECT_NEAR(angle_diff(y, 2.0), 0.0, 1e-12);
 }
 
-TEST(YawPlanner, FlightViewKeepsTheWayAheadInViewOverATargetBehind) {
-  // Flying +x at 1 m/s, the target 5 m behind: the paper's cost turns the yaw towards it at
-  // the rate limit; the flight-view term stops it at the view limit (90° off the velocity).
-  const Trajectory traj = constant_velocity(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 0), 5.0);
+/// The view constraint by brute force: ≥ required of the segment's samples visible.
+bool way_ahead_in_view(const earol::yaw::MountVisibility& vis, const Config& cfg,
+                       const Trajectory& traj, double t_layer, double yaw) {
+  const Eigen::Vector3d p = traj.position(t_layer);
+  const Eigen::Vector3d q = traj.position(t_layer + cfg.view_lookahead_s);
+  int seen = 0;
+  for (int s = 0; s < cfg.view_samples; ++s) {
+    const double z = cfg.view_samples == 1
+                         ? q.z()
+                         : cfg.view_ground_z_m + (q.z() - cfg.view_ground_z_m) * s /
+                                                     (cfg.view_samples - 1);
+    seen += vis.is_visible(Eigen::Vector3d(q.x(), q.y(), z) - p, yaw);
+  }
+  return seen >= cfg.view_required_samples;
+}
+
+TEST(YawPlanner, TurnsToATargetBehindWhileTheWayAheadStaysInView) {
+  // Flying +x at 1 m/s, 1 m above the ground; the target behind-left (bearing ≈ 143° off the
+  // velocity). The look-ahead column 1 m ahead stays in the backward band (−72°…−13°) at its
+  // foot, so the constraint allows facing the target: the plan ends ≤ 32° off it.
+  const earol::yaw::MountVisibility vis{earol::LidarParams{}};
+  const Trajectory traj =
+      constant_velocity(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 0), 20.0);
   const earol::TargetEstimate target =
-      target_at(Eigen::Vector3d(-5, 0.5, 0), Eigen::Vector3d::Zero(), 0.0);
+      target_at(Eigen::Vector3d(-4, 3, 0.5), Eigen::Vector3d::Zero(), 0.0);
   YawRequest req;
   req.trajectory = &traj;
-  req.yaw_rad = 0.0;
+  req.yaw_rad = deg_to_rad(45.0);  // 100° more are reachable within the 2 s horizon
   req.target = &target;
-  Config cfg = weights(0.0, 0.9, 0.1);
-  YawPlan plain = YawPlanner(cfg).plan(req);
-  ASSERT_EQ(plain.status, YawPlan::Status::kOk) << plain.message;
-  EXPECT_GT(std::abs(plain.layer_yaws_rad.back()), deg_to_rad(95.0));  // turned past 90°
-  cfg.flight_view_deg = 90.0;
-  cfg.flight_view_weight = 1.0;
-  YawPlan viewed = YawPlanner(cfg).plan(req);
-  ASSERT_EQ(viewed.status, YawPlan::Status::kOk) << viewed.message;
-  double max_off = 0.0;
-  for (double y : viewed.layer_yaws_rad) max_off = std::max(max_off, std::abs(angle_diff(y, 0.0)));
-  EXPECT_LE(max_off, deg_to_rad(90.0 + cfg.yaw_resolution_deg));
-  EXPECT_GT(max_off, deg_to_rad(45.0));  // still turns towards the target within the limit
-  // Facing backwards with nothing else to gain, the term turns the yaw towards the velocity.
-  req.target = nullptr;
-  req.yaw_rad = kPi;
-  viewed = YawPlanner(cfg).plan(req);
-  ASSERT_EQ(viewed.status, YawPlan::Status::kOk) << viewed.message;
-  EXPECT_LE(std::abs(angle_diff(viewed.layer_yaws_rad.back(), 0.0)), deg_to_rad(90.0 + cfg.yaw_resolution_deg));
-  // Hovering (below min_speed_mps) the term is inactive.
-  const Trajectory hover = Trajectory::hold(Eigen::Vector3d::Zero(), 5.0);
-  req.trajectory = &hover;
-  viewed = YawPlanner(cfg).plan(req);
-  for (double y : viewed.layer_yaws_rad) EXPECT_NEAR(angle_diff(y, kPi), 0.0, 1e-9);
+  req.visibility = &vis;
+  const Config cfg;  // paper weights, constraint on (1 of 5 samples, 1 s ahead)
+  const YawPlan plan = YawPlanner(cfg).plan(req);
+  ASSERT_EQ(plan.status, YawPlan::Status::kOk) << plan.message;
+  EXPECT_EQ(plan.view_violations, 0);
+  const double t_end = plan.layer_times_s.back();
+  const Eigen::Vector3d d = target.p_world - traj.position(t_end);
+  const double off = std::abs(angle_diff(std::atan2(d.y(), d.x()), plan.layer_yaws_rad.back()));
+  EXPECT_LE(off, deg_to_rad(32.0));
+  EXPECT_TRUE(vis.is_visible(d, plan.layer_yaws_rad.back()));
+  for (std::size_t k = 1; k < plan.layer_yaws_rad.size(); ++k)
+    EXPECT_TRUE(way_ahead_in_view(vis, cfg, traj, plan.layer_times_s[k], plan.layer_yaws_rad[k]))
+        << k;
+
+  // Requiring the whole column 5 s (5 m) ahead in view (−10°…+1° from the sensor): behind,
+  // the band ends at −13°, so facing the target is now forbidden; every layer keeps the
+  // column in view and the plan stops short of the target.
+  Config far = cfg;
+  far.view_lookahead_s = 5.0;
+  far.view_required_samples = far.view_samples;
+  const YawPlan held = YawPlanner(far).plan(req);
+  ASSERT_EQ(held.status, YawPlan::Status::kOk) << held.message;
+  EXPECT_GT(held.view_infeasible_nodes, 0);
+  EXPECT_EQ(held.view_violations, 0);
+  for (std::size_t k = 1; k < held.layer_yaws_rad.size(); ++k)
+    EXPECT_TRUE(way_ahead_in_view(vis, far, traj, held.layer_times_s[k], held.layer_yaws_rad[k]))
+        << k;
+  const double off_far =
+      std::abs(angle_diff(std::atan2(d.y(), d.x()), held.layer_yaws_rad.back()));
+  EXPECT_GT(off_far, deg_to_rad(32.0));
+  EXPECT_GT(held.layer_yaws_rad.back(), deg_to_rad(45.0));  // still turns as far as allowed
+
+  // Starting the far case facing the target (the constraint broken at every reachable yaw):
+  // no hard path, so the plan is searched softened and says so.
+  req.yaw_rad = std::atan2(3.0, -4.0);
+  const YawPlan soft = YawPlanner(far).plan(req);
+  EXPECT_EQ(soft.status, YawPlan::Status::kFallbackViewSoft) << soft.message;
+  EXPECT_TRUE(soft.usable());
+  EXPECT_GT(soft.view_violations, 0);
+  expect_rate_limited(soft, far);
+
   // Bad values are named.
-  cfg.flight_view_deg = 0.0;
-  EXPECT_NE(cfg.problem().find("flight_view_deg"), std::string::npos);
-  cfg.flight_view_deg = 90.0;
-  cfg.flight_view_weight = -1.0;
-  EXPECT_NE(cfg.problem().find("flight_view_weight"), std::string::npos);
+  Config bad;
+  bad.view_required_samples = 6;
+  EXPECT_NE(bad.problem().find("view_required_samples"), std::string::npos);
+  bad = Config{};
+  bad.view_lookahead_s = 0.0;
+  EXPECT_NE(bad.problem().find("view_lookahead_s"), std::string::npos);
+  bad = Config{};
+  bad.view_samples = 0;
+  EXPECT_NE(bad.problem().find("view_samples"), std::string::npos);
+}
+
+TEST(YawPlanner, BetaIsScaledByTheTargetConfidence) {
+  const Trajectory traj =
+      constant_velocity(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.5, 0.2, 0), 10.0);
+  const auto map = half_unknown_map(Eigen::Vector3d(0, 0, 1), 1.0, 2.5);
+  earol::TargetEstimate target =
+      target_at(Eigen::Vector3d(-2, -3, 0.5), Eigen::Vector3d(0.2, 0, 0), 0.0);
+  YawRequest req;
+  req.trajectory = &traj;
+  req.yaw_rad = 0.4;
+  req.entropy = &map;
+  YawPlanner planner;
+  const YawPlan no_target = planner.plan(req);
+  req.target = &target;
+  target.confidence = 0.0;
+  const YawPlan zero = planner.plan(req);
+  ASSERT_EQ(zero.status, YawPlan::Status::kOk);
+  EXPECT_NEAR(zero.cost, no_target.cost, 1e-12);
+  for (std::size_t k = 0; k < zero.layer_yaws_rad.size(); ++k)
+    EXPECT_EQ(zero.layer_yaws_rad[k], no_target.layer_yaws_rad[k]);
+  // Node costs: α(1 − H̄) + β·c·T exactly, for a few confidences.
+  for (double c : {0.25, 1.0}) {
+    target.confidence = c;
+    planner.plan(req);
+    const auto node_with = planner.last_graph().node_cost;
+    target.confidence = 0.0;
+    planner.plan(req);
+    const auto node_without = planner.last_graph().node_cost;
+    target.confidence = 1.0;
+    planner.plan(req);
+    const auto node_full = planner.last_graph().node_cost;
+    for (std::size_t n = 0; n < node_with.size(); ++n)
+      EXPECT_NEAR(node_with[n] - node_without[n], c * (node_full[n] - node_without[n]), 1e-12);
+  }
+  target.confidence = 1.5;
+  EXPECT_EQ(planner.plan(req).status, YawPlan::Status::kInvalidInput);
+  EXPECT_NE(planner.plan(req).message.find("confidence"), std::string::npos);
+}
+
+TEST(YawPlanner, TrackingCostThroughTheFovMatchesBruteForce) {
+  // Node cost = α + β·T per node without an entropy source; T = 1 where the mount does not see
+  // the target, else the dead-zone T of EAROL Eq. (T), from each layer's p(t) to the target
+  // predicted at the layer's time.
+  const earol::yaw::MountVisibility vis{earol::LidarParams{}};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Config cfg;
+  cfg.view_required_samples = 0;  // tracking alone
+  YawPlanner planner(cfg);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Trajectory traj = constant_velocity(Eigen::Vector3d(u(rng), u(rng), 1.0 + 0.5 * u(rng)),
+                                              Eigen::Vector3d(u(rng), u(rng), 0.2 * u(rng)), 10.0);
+    earol::TargetEstimate target = target_at(
+        Eigen::Vector3d(4 * u(rng), 4 * u(rng), 0.5 + 0.3 * u(rng)),
+        Eigen::Vector3d(u(rng), u(rng), 0), 0.0);
+    target.confidence = 0.5 + 0.5 * std::abs(u(rng));
+    YawRequest req;
+    req.trajectory = &traj;
+    req.yaw_rad = u(rng) * kPi;
+    req.target = &target;
+    req.visibility = &vis;
+    const YawPlan plan = planner.plan(req);
+    ASSERT_EQ(plan.status, YawPlan::Status::kOk) << plan.message;
+    const auto& g = planner.last_graph();
+    const int N = cfg.yaw_count();
+    // The grid is shifted so that the current yaw is a node.
+    const double dyaw = 2.0 * kPi / N;
+    const double yaw0 = plan.layer_yaws_rad[0] - g.anchor * dyaw;
+    int invisible = 0;
+    for (int k = 0; k < cfg.layers; ++k) {
+      const double t = plan.layer_times_s[static_cast<std::size_t>(k) + 1];
+      const Eigen::Vector3d p = traj.position(t);
+      const Eigen::Vector3d pt = target.predict_position(t);
+      for (int j = 0; j < N; ++j) {
+        const double yaw = yaw0 + j * dyaw;
+        double T;
+        if (!vis.is_visible(pt - p, yaw)) {
+          T = 1.0;
+          ++invisible;
+        } else {
+          double off = angle_diff(std::atan2(pt.y() - p.y(), pt.x() - p.x()), yaw);
+          if (std::abs(off) <= deg_to_rad(cfg.dead_zone_deg)) off = 0.0;
+          T = (off / kPi) * (off / kPi);
+        }
+        EXPECT_NEAR(g.node_cost[static_cast<std::size_t>(k * N + j)],
+                    cfg.alpha + cfg.beta * target.confidence * T, 1e-9)
+            << trial << " " << k << " " << j;
+        EXPECT_NEAR(earol::yaw::tracking_cost_fov(p, yaw, pt, deg_to_rad(cfg.dead_zone_deg), &vis),
+                    T, 1e-12);
+      }
+    }
+    EXPECT_GT(invisible, 0);  // the FOV matters in every trial (backward band sees no target)
+  }
 }
 
 TEST(YawPlanner, FaceTargetBaselineTurnsTowardsTheTarget) {

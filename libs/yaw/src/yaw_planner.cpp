@@ -41,6 +41,8 @@ const char* to_string(YawPlan::Status status) {
   switch (status) {
     case YawPlan::Status::kOk:
       return "ok";
+    case YawPlan::Status::kFallbackViewSoft:
+      return "fallback_view_soft";
     case YawPlan::Status::kFallbackUnpruned:
       return "fallback_unpruned";
     case YawPlan::Status::kFallbackHold:
@@ -83,10 +85,19 @@ std::string Config::problem() const {
     out << "yaw.max_target_age_s must be >= 0, got " << max_target_age_s;
   } else if (!(min_speed_mps >= 0.0) || !std::isfinite(min_speed_mps)) {
     out << "yaw.min_speed_mps must be >= 0, got " << min_speed_mps;
-  } else if (!(flight_view_deg > 0.0 && flight_view_deg <= 180.0)) {
-    out << "yaw.flight_view_deg must be in (0, 180], got " << flight_view_deg;
-  } else if (!(flight_view_weight >= 0.0) || !std::isfinite(flight_view_weight)) {
-    out << "yaw.flight_view_weight must be >= 0 and finite, got " << flight_view_weight;
+  } else if (!(view_lookahead_s > 0.0) || !std::isfinite(view_lookahead_s)) {
+    out << "yaw.view_lookahead_s must be positive, got " << view_lookahead_s;
+  } else if (!std::isfinite(view_ground_z_m)) {
+    out << "yaw.view_ground_z_m must be finite, got " << view_ground_z_m;
+  } else if (view_samples < 1 || view_samples > 100) {
+    out << "yaw.view_samples must be in [1, 100], got " << view_samples;
+  } else if (view_required_samples < 0 || view_required_samples > view_samples) {
+    out << "yaw.view_required_samples must be in [0, view_samples = " << view_samples << "], got "
+        << view_required_samples;
+  } else if (fov_azimuth_bins < 36 || fov_azimuth_bins > 3600) {
+    out << "yaw.fov_azimuth_bins must be in [36, 3600], got " << fov_azimuth_bins;
+  } else if (!(fov_elevation_bin_deg > 0.0 && fov_elevation_bin_deg <= 10.0)) {
+    out << "yaw.fov_elevation_bin_deg must be in (0, 10], got " << fov_elevation_bin_deg;
   } else if (max_step_rad() < 2.0 * kPi / yaw_count() - 1e-12) {
     out << "yaw: (2/3) * max_yaw_rate_rads * layer_dt_s = " << max_step_rad()
         << " rad is below the yaw resolution " << yaw_resolution_deg
@@ -108,6 +119,15 @@ double tracking_offset_rad(const Eigen::Vector3d& p_body_world, double yaw_rad,
   // The offset relative to the FOV centre (the body forward axis) = atan2 in the body frame.
   const double offset = angle_diff(heading_of(d.x(), d.y()), yaw_rad);
   return std::abs(offset) <= dead_zone_rad ? 0.0 : offset;  // EAROL Eq. (T), dead zone ψ_th
+}
+
+double tracking_cost_fov(const Eigen::Vector3d& p_body_world, double yaw_rad,
+                         const Eigen::Vector3d& p_target_world, double dead_zone_rad,
+                         const MountVisibility* visibility) {
+  // A yaw that does not see the target tracks nothing: cost it as maximally off (T = 1).
+  if (visibility != nullptr && !visibility->is_visible(p_target_world - p_body_world, yaw_rad))
+    return 1.0;
+  return tracking_cost(tracking_offset_rad(p_body_world, yaw_rad, p_target_world, dead_zone_rad));
 }
 
 // --------------------------------------------------------------------------- YawPlanner
@@ -139,6 +159,9 @@ void YawPlanner::plan(const YawRequest& request, YawPlan& out) {
   out.nodes_expanded = 0;
   out.edges_relaxed = 0;
   out.infeasible_nodes = 0;
+  out.view_infeasible_nodes = 0;
+  out.view_unconstrained_layers = 0;
+  out.view_violations = 0;
   // Checked once per configuration; the request check builds a message only on failure, so
   // a valid step allocates nothing once the buffers have grown.
   if (!config_problem_.empty() || !request_ok(request)) {
@@ -150,8 +173,9 @@ void YawPlanner::plan(const YawRequest& request, YawPlan& out) {
   out.status = YawPlan::Status::kOk;
   sample_layers(request, out);  // layers at equal time intervals along p(t)
   if (config_.mode == YawMode::kPerceptionAware) {
-    build_graph(request, out);  // nodes (p, ψ, t), costs of EAROL Eq. (cost)
-    search(out);                // Dijkstra with yaw-rate pruning, fallbacks
+    build_graph(request, out);      // nodes (p, ψ, t), costs of EAROL Eq. (cost)
+    view_constraint(request, out);  // the way ahead stays in view (Config::view_*)
+    search(out);                    // Dijkstra with yaw-rate pruning, fallbacks
   } else {
     plan_baseline(request, out);
   }
@@ -165,6 +189,9 @@ bool YawPlanner::request_ok(const YawRequest& r) {
   if (r.target != nullptr && r.target->tracked &&
       !(finite3(r.target->p_world) && finite3(r.target->v_world) &&
         std::isfinite(r.target->stamp_s)))
+    return false;
+  if (r.target != nullptr && r.target->tracked &&
+      !(r.target->confidence >= 0.0 && r.target->confidence <= 1.0))
     return false;
   return true;
 }
@@ -183,6 +210,10 @@ std::string YawPlanner::check_request(const YawRequest& r) const {
                std::isfinite(r.target->stamp_s))) {
     out << "yaw request: the tracked target's position, velocity or stamp is not finite (p = "
         << r.target->p_world.transpose() << ", v = " << r.target->v_world.transpose() << ")";
+  } else if (r.target != nullptr && r.target->tracked &&
+             !(r.target->confidence >= 0.0 && r.target->confidence <= 1.0)) {
+    out << "yaw request: the tracked target's confidence must be in [0, 1], got "
+        << r.target->confidence;
   }
   return out.str();
 }
@@ -222,6 +253,8 @@ void YawPlanner::sample_layers(const YawRequest& r, YawPlan& out) {
   }
   target_active_ = r.target != nullptr && r.target->tracked &&
                    r.t_now_s - r.target->stamp_s <= config_.max_target_age_s;
+  beta_eff_ = target_active_ ? config_.beta * r.target->confidence : 0.0;
+  visibility_ = r.visibility;
 }
 
 void YawPlanner::build_graph(const YawRequest& r, YawPlan& out) {
@@ -240,7 +273,7 @@ void YawPlanner::build_graph(const YawRequest& r, YawPlan& out) {
   graph_.anchor = static_cast<int>(std::lround((psi0 + kPi - offset) / dyaw)) % N;
 
   // Node costs α(1 − H̄) + βT (EAROL Eq. (cost), non-negative form of PAPER-NOTES).
-  const double alpha = config_.alpha, beta = config_.beta;
+  const double alpha = config_.alpha, beta = beta_eff_;
   const double dead_zone = deg_to_rad(config_.dead_zone_deg);
   const bool use_entropy = r.entropy != nullptr && alpha > 0.0;
   const double h_max = use_entropy ? r.entropy->max_sector_entropy() : 0.0;
@@ -265,26 +298,21 @@ void YawPlanner::build_graph(const YawRequest& r, YawPlan& out) {
       for (int j = 0; j < N; ++j) cost[j] = alpha;  // no information: H̄ = 0 everywhere
     }
     if (target_active_ && beta > 0.0) {
+      // β_eff·T(ψ) from this layer's p(t) to the target predicted at the layer's time; T = 1
+      // where the mount does not see the target (EAROL Eq. (T) through the FOV).
       const double t_layer = out.layer_times_s[static_cast<std::size_t>(k) + 1];
       const Eigen::Vector3d p_target = r.target->predict_position(t_layer);
       const Eigen::Vector3d d = p_target - p;
       const double bearing = heading_of(d.x(), d.y());
       for (int j = 0; j < N; ++j) {
         if (!(cost[j] < kInf)) continue;
-        const double off = angle_diff(bearing, grid_yaw_rad_[static_cast<std::size_t>(j)]);
+        const double yaw = grid_yaw_rad_[static_cast<std::size_t>(j)];
+        if (r.visibility != nullptr && !r.visibility->is_visible(d, yaw)) {
+          cost[j] += beta;
+          continue;
+        }
+        const double off = angle_diff(bearing, yaw);
         if (std::abs(off) > dead_zone) cost[j] += beta * tracking_cost(off);
-      }
-    }
-    // Keep the way ahead in view (Config::flight_view_deg): a ramp over the excess angle, so
-    // that from any yaw the search turns towards the direction of flight.
-    const Eigen::Vector3d& v = layer_v_world_[static_cast<std::size_t>(k)];
-    const double view_limit = deg_to_rad(config_.flight_view_deg);
-    if (config_.flight_view_weight > 0.0 && view_limit < kPi && v.head<2>().norm() > config_.min_speed_mps) {
-      const double heading = heading_of(v.x(), v.y());
-      for (int j = 0; j < N; ++j) {
-        if (!(cost[j] < kInf)) continue;
-        const double off = std::abs(angle_diff(heading, grid_yaw_rad_[static_cast<std::size_t>(j)]));
-        if (off > view_limit) cost[j] += config_.flight_view_weight * (off - view_limit) / (kPi - view_limit);
       }
     }
   }
@@ -298,6 +326,63 @@ void YawPlanner::build_graph(const YawRequest& r, YawPlan& out) {
   graph_.max_step = config_.prune ? pruned_step : N / 2;
 }
 
+void YawPlanner::view_constraint(const YawRequest& r, YawPlan& out) {
+  const int L = config_.layers;
+  const int N = config_.yaw_count();
+  const int S = config_.view_samples;
+  layer_view_active_.assign(static_cast<std::size_t>(L), 0);
+  view_violates_.assign(static_cast<std::size_t>(L) * N, 0);
+  view_points_rel_.resize(static_cast<std::size_t>(L) * S);
+  if (visibility_ == nullptr || config_.view_required_samples == 0) return;
+  const double t_traj0 = r.t_now_s - r.trajectory->start_time_s();
+  for (int k = 0; k < L; ++k) {
+    const Eigen::Vector3d& p = layer_p_world_[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d& v = layer_v_world_[static_cast<std::size_t>(k)];
+    if (!(v.head<2>().norm() > config_.min_speed_mps)) continue;  // hovering: no way ahead
+    // The look-ahead column: from the ground up to the flight altitude at q = p(t + t_ahead).
+    const Eigen::Vector3d q =
+        r.trajectory->position(t_traj0 + (k + 1) * config_.layer_dt_s + config_.view_lookahead_s);
+    const double bottom = std::min(config_.view_ground_z_m, q.z());
+    Eigen::Vector3d* pts = view_points_rel_.data() + static_cast<std::size_t>(k) * S;
+    for (int s = 0; s < S; ++s) {
+      const double z = S == 1 ? q.z() : bottom + (q.z() - bottom) * s / (S - 1);
+      pts[s] = Eigen::Vector3d(q.x(), q.y(), z) - p;
+    }
+    layer_view_active_[static_cast<std::size_t>(k)] = 1;
+    unsigned char* violates = view_violates_.data() + static_cast<std::size_t>(k) * N;
+    int feasible = 0;
+    for (int j = 0; j < N; ++j) {
+      violates[j] = view_ok(k, grid_yaw_rad_[static_cast<std::size_t>(j)]) ? 0 : 1;
+      feasible += violates[j] == 0;
+    }
+    if (feasible == 0) {
+      // No yaw keeps this column in view (e.g. it lies inside the blind radius when stopping):
+      // the constraint says nothing here.
+      layer_view_active_[static_cast<std::size_t>(k)] = 0;
+      std::fill(violates, violates + N, 0);
+      ++out.view_unconstrained_layers;
+    }
+  }
+  base_cost_.assign(graph_.node_cost.begin(), graph_.node_cost.end());
+  for (std::size_t n = 0; n < view_violates_.size(); ++n) {
+    if (view_violates_[n] == 0) continue;
+    graph_.node_cost[n] = kInf;
+    ++out.view_infeasible_nodes;
+  }
+}
+
+bool YawPlanner::view_ok(int layer, double yaw_rad) const {
+  if (layer_view_active_[static_cast<std::size_t>(layer)] == 0) return true;
+  const int S = config_.view_samples;
+  const Eigen::Vector3d* pts = view_points_rel_.data() + static_cast<std::size_t>(layer) * S;
+  int seen = 0;
+  for (int s = 0; s < S; ++s) {
+    if (visibility_->is_visible(pts[s], yaw_rad) && ++seen >= config_.view_required_samples)
+      return true;
+  }
+  return false;
+}
+
 void YawPlanner::search(YawPlan& out) {
   auto run = [&](SearchAlgorithm algorithm) {
     if (algorithm == SearchAlgorithm::kDijkstra) {
@@ -309,6 +394,19 @@ void YawPlanner::search(YawPlan& out) {
     out.edges_relaxed += result_.edges_relaxed;
   };
   run(config_.search);
+  if (!result_.found && out.view_infeasible_nodes > 0) {
+    // The view constraint leaves no path within the yaw-rate limit (e.g. the trajectory turns
+    // faster than the yaw can follow): soften it, so that the plan violates it on as few
+    // layers as possible, and report it.
+    for (std::size_t n = 0; n < graph_.node_cost.size(); ++n)
+      graph_.node_cost[n] = base_cost_[n] + (view_violates_[n] ? Config::kViewViolationCost : 0.0);
+    run(config_.search);
+    if (result_.found) {
+      out.status = YawPlan::Status::kFallbackViewSoft;
+      out.message = "yaw: the view constraint left no path within the yaw-rate limit; planned "
+                    "with it softened";
+    }
+  }
   if (!result_.found && graph_.max_step < graph_.yaws / 2) {
     // Pruning left no path (the reachable band is infeasible): search the full ring.
     const int pruned = graph_.max_step;
@@ -343,6 +441,8 @@ void YawPlanner::search(YawPlan& out) {
           wrap_angle(prev + std::clamp(angle_diff(out.layer_yaws_rad[k], prev), -step, step));
     }
   }
+  for (int k = 0; k < config_.layers; ++k)
+    out.view_violations += view_ok(k, out.layer_yaws_rad[static_cast<std::size_t>(k) + 1]) ? 0 : 1;
 }
 
 void YawPlanner::plan_baseline(const YawRequest& r, YawPlan& out) {

@@ -82,6 +82,7 @@ struct BenchmarkScenario {
     t.p_world = Eigen::Vector3d(2, 3, 0.5);
     t.v_world = Eigen::Vector3d(0.5, 0, 0);
     t.tracked = true;
+    t.confidence = 1.0;
     return t;
   }
 };

@@ -39,6 +39,9 @@ class MountVisibility {
   bool body_elevation_band(double azimuth_body_rad, double& lo_rad, double& hi_rad) const;
 
   const Eigen::Isometry3d& T_body_lidar() const { return T_body_lidar_; }
+  /// Nearest range seen, max(min_range, blind_radius), from the sensor origin [m].
+  double min_range_m() const { return min_range_m_; }
+  double max_range_m() const { return max_range_m_; }  ///< [m]
 
  private:
   Eigen::Vector3d p_lidar(const Eigen::Vector3d& p_rel_world, double yaw_rad) const;
