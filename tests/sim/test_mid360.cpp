@@ -5,8 +5,10 @@
 #include <map>
 #include <set>
 
+#include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
 #include "earol/sim/mid360.hpp"
+#include "earol/sim/target.hpp"
 
 namespace earol::sim {
 namespace {
@@ -233,6 +235,143 @@ TEST(Mid360, NoiseIntensityAirframeAndDeterminism) {
   other.seed = 8;
   const LidarScan d = Mid360(p, other).scan(w, pose, 1.0);
   EXPECT_NE(d.points[50].x, a.points[50].x);
+}
+
+
+// Labels: each return names the object its ray hit, checked against an independent ray cast
+// of the same shot, and the stored z is the return's world height.
+TEST(Mid360, TruthLabelsEveryReturn) {
+  World w = room();
+  const int box_id = w.add(Shape::box(Eigen::Vector3d(4.0, 0.0, 0.5), Eigen::Vector3d(1, 1, 1), 0.7));
+  TargetConfig tc;
+  const GroundTarget target({{-6, -6}, {-3, -6}, {-3, -3}}, tc);
+  World with_target = w;
+  with_target.ground().height_m = 0.0;
+  const TargetObjectIds ids = target.add_to(with_target);
+  ASSERT_EQ(ids.ring_ids.size(), 1u);
+  ASSERT_EQ(ids.body_ids.size(), 2u);  // chassis and mast
+  EXPECT_EQ(ids.body_ids[0], World::kDynamicIdBase);
+  EXPECT_EQ(with_target.dynamic_shape_at(
+                static_cast<std::size_t>(ids.ring_ids[0] - World::kDynamicIdBase), 0.0).type,
+            ShapeType::kRing);
+
+  const LidarParams p = upright_noiseless();
+  Mid360Config cfg;  // airframe on
+  const Mid360 lidar(p, cfg);
+  const Eigen::Isometry3d T_world_lidar = at(Eigen::Vector3d(0, 0, 0.5));
+  ScanTruth truth;
+  const LidarScan scan = lidar.scan(w, [&](double) { return T_world_lidar; }, 0.0, 0.0, &truth);
+  ASSERT_EQ(truth.object_id.size(), scan.points.size());
+  ASSERT_EQ(truth.hit_z_world.size(), scan.points.size());
+  std::map<int, int> per_id;
+  int checked = 0;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const LidarPoint& q = scan.points[i];
+    const Eigen::Vector3d pw = T_world_lidar * q.position();
+    EXPECT_NEAR(truth.hit_z_world[i], pw.z(), 1e-4);
+    ++per_id[truth.object_id[i]];
+    if (truth.object_id[i] == kAirframeId) {
+      EXPECT_LT(q.position().norm(), p.blind_radius_m);
+      continue;
+    }
+    if (i % 7 != 0) continue;  // an independent cast for a seventh of the returns
+    RayHit hit;
+    const Eigen::Vector3d d = (pw - T_world_lidar.translation()).normalized();
+    ASSERT_TRUE(w.raycast(T_world_lidar.translation(), d, 100.0, 0.0, &hit));
+    EXPECT_EQ(hit.object_id, truth.object_id[i]) << "point " << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 2000);
+  EXPECT_GT(per_id[box_id], 50);  // the box 4 m ahead
+  EXPECT_GT(per_id[1] + per_id[2] + per_id[3] + per_id[4], 5000);  // the room's walls
+
+  // A ray straight at the box's face is labelled with the box.
+  int at_box = 0;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Eigen::Vector3d pw = T_world_lidar * scan.points[i].position();
+    if (std::abs(pw.x() - 3.5) < 1e-3 && std::abs(pw.y()) < 0.4 && pw.z() > 0.1 && pw.z() < 0.9) {
+      EXPECT_EQ(truth.object_id[i], box_id);
+      ++at_box;
+    }
+  }
+  EXPECT_GT(at_box, 10);
+
+  // The target's labels: returns on the ring carry its id and lie on the ring.
+  const Shape ring_shape = with_target.dynamic_shape_at(
+      static_cast<std::size_t>(ids.ring_ids[0] - World::kDynamicIdBase), 0.0);
+  const Eigen::Vector3d axis = ring_shape.T_world_shape.linear().col(2);
+  // The tilted mount 3 m off the ring's face, 0.2 m above its centre, facing it: it sees the
+  // ring, the mast and the chassis.
+  LidarParams tilted;
+  tilted.range_noise_std_m = 0.0;
+  const Eigen::Vector3d body_p = target.ring_center_world(0.0) + 3.0 * axis + Eigen::Vector3d(0, 0, 0.2);
+  const Eigen::Isometry3d T_near_target =
+      at(body_p, Eigen::AngleAxisd(std::atan2(-axis.y(), -axis.x()), Eigen::Vector3d::UnitZ())
+                     .toRotationMatrix()) *
+      tilted.T_body_lidar();
+  const Mid360 quiet(tilted, no_airframe());
+  ScanTruth tt;
+  const LidarScan ts = quiet.scan(with_target, [&](double) { return T_near_target; }, 0.0, 0.0, &tt);
+  int ring = 0, body = 0;
+  for (std::size_t i = 0; i < ts.points.size(); ++i) {
+    const Eigen::Vector3d pw = T_near_target * ts.points[i].position();
+    if (tt.object_id[i] == ids.ring_ids[0]) {
+      ++ring;
+      const Eigen::Vector3d d = pw - target.ring_center_world(0.0);
+      EXPECT_LT(d.norm(), 0.5 + 0.05);
+      EXPECT_GT(d.norm(), 0.47 - 0.05);
+    }
+    if (tt.object_id[i] == ids.body_ids[0] || tt.object_id[i] == ids.body_ids[1]) ++body;
+  }
+  EXPECT_GT(ring, 20);
+  EXPECT_GT(body, 5);
+}
+
+// crop_scan(scan(…, 0, &truth), truth, c) is scan(…, c) bit for bit, for a tilted, noisy,
+// moving sensor with airframe returns, at several crops (the noise never depends on the crop).
+TEST(Mid360, CropScanEqualsCroppedScan) {
+  World w = room();
+  w.ground().height_m = 0.0;
+  w.add(Shape::box(Eigen::Vector3d(3.0, 1.0, 1.0), Eigen::Vector3d(0.5, 0.5, 2.0), 0.6));
+  LidarParams p;  // tilted, 2 cm noise
+  Mid360Config cfg;
+  cfg.seed = 3;
+  const Mid360 lidar(p, cfg);
+  auto pose = [&](double t) {
+    return at(Eigen::Vector3d(0.3 * t, 0.1 * t, 1.2 + 0.05 * t),
+              Eigen::AngleAxisd(0.4 * t, Eigen::Vector3d::UnitZ()).toRotationMatrix()) *
+           p.T_body_lidar();
+  };
+  ScanTruth truth;
+  const LidarScan full = lidar.scan(w, pose, 0.7, 0.0, &truth);
+  ASSERT_EQ(truth.object_id.size(), full.points.size());
+  for (double crop : {0.0, 0.5, 1.0, 1.5, 2.5}) {
+    const LidarScan direct = lidar.scan(w, pose, 0.7, crop);
+    ScanTruth kept;
+    const LidarScan cropped = crop_scan(full, truth, crop, &kept);
+    ASSERT_EQ(cropped.points.size(), direct.points.size()) << "crop " << crop;
+    ASSERT_EQ(kept.object_id.size(), cropped.points.size());
+    EXPECT_EQ(cropped.stamp_s, direct.stamp_s);
+    EXPECT_EQ(cropped.duration_s, direct.duration_s);
+    int airframe = 0;
+    for (std::size_t i = 0; i < direct.points.size(); ++i) {
+      const LidarPoint& a = cropped.points[i];
+      const LidarPoint& b = direct.points[i];
+      ASSERT_EQ(a.x, b.x) << "crop " << crop << " point " << i;
+      ASSERT_EQ(a.y, b.y);
+      ASSERT_EQ(a.z, b.z);
+      ASSERT_EQ(a.intensity, b.intensity);
+      ASSERT_EQ(a.time_offset_s, b.time_offset_s);
+      ASSERT_EQ(a.line, b.line);
+      if (kept.object_id[i] == kAirframeId) ++airframe;
+      else if (crop > 0.0) EXPECT_LE(kept.hit_z_world[i], crop);
+    }
+    EXPECT_GT(airframe, 0) << "airframe returns are never cropped";
+    if (crop > 0.0 && crop < 2.0) EXPECT_LT(direct.points.size(), full.points.size());
+  }
+  ScanTruth wrong = truth;
+  wrong.object_id.pop_back();
+  EXPECT_THROW(crop_scan(full, wrong, 1.0), Error);
 }
 
 }  // namespace

@@ -152,8 +152,10 @@ struct Evaluation {
   double track_error_median_m = 1e9;  ///< tracker position error when tracked
 };
 
-Evaluation evaluate(const std::vector<Frame>& frames) {
-  const et::RingDetector detector;
+Evaluation evaluate(const std::vector<Frame>& frames, double crop_above_m) {
+  et::RingDetectorConfig cfg;
+  if (crop_above_m > 0.0) cfg.points_z_max_m = crop_above_m;  // the model's visible part
+  const et::RingDetector detector(cfg);
   et::RingTracker tracker;
   Evaluation ev;
   std::vector<double> errors, v_errors, p_errors;
@@ -239,10 +241,13 @@ std::vector<Frame> maze_frames() {
 #ifdef EAROL_HAVE_PCL
 /// PCL's SACMODEL_CIRCLE3D on the points within 0.8 m of the true ring centre (above the
 /// ground), against our detector on the same frame; both centres compared with the truth.
-void compare_with_pcl(const std::vector<Frame>& frames, const std::string& name) {
+void compare_with_pcl(const std::vector<Frame>& frames, const std::string& name,
+                      double crop_above_m) {
   pcl::console::setVerbosityLevel(
       pcl::console::L_ALWAYS);  // its sampler prints on degenerate samples
-  const et::RingDetector detector;
+  et::RingDetectorConfig cfg;
+  if (crop_above_m > 0.0) cfg.points_z_max_m = crop_above_m;
+  const et::RingDetector detector(cfg);
   std::vector<double> ours, theirs;
   int pcl_found = 0, both = 0, normals_agree = 0;
   for (const Frame& f : frames) {
@@ -296,14 +301,16 @@ void compare_with_pcl(const std::vector<Frame>& frames, const std::string& name)
 
 }  // namespace
 
-TEST(RingSim, OutdoorMovingRing) { expect_goals(evaluate(outdoor_frames()), "outdoor"); }
+TEST(RingSim, OutdoorMovingRing) { expect_goals(evaluate(outdoor_frames(), 0.0), "outdoor"); }
 
-TEST(RingSim, MazeMovingRing) { expect_goals(evaluate(maze_frames()), "maze"); }
+TEST(RingSim, MazeMovingRing) {
+  expect_goals(evaluate(maze_frames(), es::World::builtin("maze").info().crop_above_m), "maze");
+}
 
 #ifdef EAROL_HAVE_PCL
 TEST(RingSim, AgreesWithPclCircle3d) {
-  compare_with_pcl(outdoor_frames(), "outdoor");
-  compare_with_pcl(maze_frames(), "maze");
+  compare_with_pcl(outdoor_frames(), "outdoor", 0.0);
+  compare_with_pcl(maze_frames(), "maze", es::World::builtin("maze").info().crop_above_m);
 }
 #endif
 

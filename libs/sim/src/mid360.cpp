@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
@@ -103,7 +104,7 @@ Eigen::Vector3d Mid360::direction(std::int64_t shot_index, int* line_out) const 
 }
 
 LidarScan Mid360::scan(const World& world, const PoseFunction& T_world_lidar, double t_start_s,
-                       double crop_above_m) const {
+                       double crop_above_m, ScanTruth* truth) const {
   EAROL_CHECK(std::isfinite(t_start_s), "scan start time must be finite");
   EAROL_CHECK(static_cast<bool>(T_world_lidar), "scan needs a pose function");
   const double pps = lidar_.points_per_second;
@@ -113,6 +114,10 @@ LidarScan Mid360::scan(const World& world, const PoseFunction& T_world_lidar, do
   scan.stamp_s = t_start_s;
   scan.duration_s = frame_s;
   scan.points.reserve(static_cast<std::size_t>(shots_per_frame_));
+  if (truth) {
+    truth->object_id.clear();
+    truth->hit_z_world.clear();
+  }
 
   // Poses on a fine grid, interpolated per shot (linear in translation and rotation).
   const double dt_pose = config_.pose_interval_s > 0.0 ? config_.pose_interval_s : 1.0 / pps;
@@ -145,7 +150,7 @@ LidarScan Mid360::scan(const World& world, const PoseFunction& T_world_lidar, do
 
     // Own airframe first: it is in the way of some shots whatever the world holds.
     double s_air = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d n_air;
+    Eigen::Vector3d n_air = Eigen::Vector3d::UnitZ();
     double refl_air = 0.0;
     for (std::size_t pi = 0; pi < airframe_lidar_.size(); ++pi) {
       // Cheap cull: outside the cone of the part's bounding sphere seen from the sensor.
@@ -161,24 +166,29 @@ LidarScan Mid360::scan(const World& world, const PoseFunction& T_world_lidar, do
     }
 
     double range = 0.0, refl = 0.0, cos_inc = 1.0;
-    if (s_air < std::numeric_limits<double>::infinity()) {
-      range = s_air;
-      refl = refl_air;
-      cos_inc = std::abs(n_air.dot(d_lidar));
-    } else {
-      // Sensor pose at this shot's own time.
-      const double x = offset_s / dt_pose;
-      const int j = std::min(static_cast<int>(x), n_pose - 2);
-      const double a = x - j;
+    int object_id = kAirframeId;
+    const bool airframe_hit = s_air < std::numeric_limits<double>::infinity();
+    // Sensor pose at this shot's own time.
+    const double x = offset_s / dt_pose;
+    const int j = std::min(static_cast<int>(x), n_pose - 2);
+    const double a = x - j;
+    Eigen::Vector3d o = Eigen::Vector3d::Zero(), d_world = Eigen::Vector3d::UnitZ();
+    if (!airframe_hit || truth) {
       if (j != cached_j) {
         cached_j = j;
         R_seg0 = rot[j];
         R_seg1 = rot[j + 1];
       }
-      const Eigen::Vector3d o = (1.0 - a) * pos[j] + a * pos[j + 1];
+      o = (1.0 - a) * pos[j] + a * pos[j + 1];
       // Rotation interpolated linearly over pose_interval_s (≤ 0.1 ms, where it equals the
       // geodesic to far below 1e-6 rad), direction renormalised.
-      const Eigen::Vector3d d_world = ((1.0 - a) * (R_seg0 * d_lidar) + a * (R_seg1 * d_lidar)).normalized();
+      d_world = ((1.0 - a) * (R_seg0 * d_lidar) + a * (R_seg1 * d_lidar)).normalized();
+    }
+    if (airframe_hit) {
+      range = s_air;
+      refl = refl_air;
+      cos_inc = std::abs(n_air.dot(d_lidar));
+    } else {
       if (j != placed_j) {
         // Dynamic objects placed once per pose interval (they move < 0.2 mm in 0.1 ms).
         placed_j = j;
@@ -190,9 +200,12 @@ LidarScan Mid360::scan(const World& world, const PoseFunction& T_world_lidar, do
       range = hit.range_m;
       refl = hit.reflectivity;
       cos_inc = std::abs(hit.normal_world.dot(d_world));
-      if (crop && o.z() + (range + noise) * d_world.z() > crop_above_m) continue;
+      object_id = hit.object_id;
     }
     const double r = range + noise;
+    // The crop compares the same float z that ScanTruth stores, so crop_scan() reproduces it.
+    const float z_world = static_cast<float>(o.z() + r * d_world.z());
+    if (!airframe_hit && crop && z_world > crop_above_m) continue;
     if (r < lidar_.min_range_m || r > lidar_.max_range_m) continue;
     LidarPoint p;
     const Eigen::Vector3f v = (r * d_lidar).cast<float>();
@@ -205,8 +218,37 @@ LidarScan Mid360::scan(const World& world, const PoseFunction& T_world_lidar, do
     p.line = static_cast<std::uint8_t>(line);
     p.tag = 0;
     scan.points.push_back(p);
+    if (truth) {
+      truth->object_id.push_back(object_id);
+      truth->hit_z_world.push_back(z_world);
+    }
   }
   return scan;
+}
+
+LidarScan crop_scan(const LidarScan& scan, const ScanTruth& truth, double crop_above_m,
+                    ScanTruth* kept) {
+  EAROL_CHECK(truth.object_id.size() == scan.points.size() &&
+                  truth.hit_z_world.size() == scan.points.size(),
+              "crop_scan: the truth holds " << truth.object_id.size() << " ids and "
+                                            << truth.hit_z_world.size() << " heights for "
+                                            << scan.points.size() << " points");
+  LidarScan out;
+  out.stamp_s = scan.stamp_s;
+  out.duration_s = scan.duration_s;
+  out.points.reserve(scan.points.size());
+  ScanTruth labels;
+  const bool crop = crop_above_m > 0.0;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    if (crop && truth.object_id[i] != kAirframeId && truth.hit_z_world[i] > crop_above_m) continue;
+    out.points.push_back(scan.points[i]);
+    if (kept) {
+      labels.object_id.push_back(truth.object_id[i]);
+      labels.hit_z_world.push_back(truth.hit_z_world[i]);
+    }
+  }
+  if (kept) *kept = std::move(labels);
+  return out;
 }
 
 }  // namespace earol::sim

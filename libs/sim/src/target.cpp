@@ -6,6 +6,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
+#include "earol/core/so3.hpp"
 #include "rng.hpp"
 
 namespace earol::sim {
@@ -21,6 +22,9 @@ void TargetConfig::validate() const {
   EAROL_CHECK(ring_center_height_m > 0.5 * ring_diameter_m + body_size_m.z() * 0.5,
               "target ring_center_height_m must keep the ring above the chassis");
   EAROL_CHECK((body_size_m.array() > 0.0).all(), "target body_size_m must be positive");
+  EAROL_CHECK(start_delay_s >= 0.0 && std::isfinite(start_delay_s),
+              "target start_delay_s must be finite and >= 0, got " << start_delay_s);
+  EAROL_CHECK(std::isfinite(ring_yaw_rad), "target ring_yaw_rad must be finite");
 }
 
 GroundTarget::GroundTarget(const std::vector<Eigen::Vector2d>& waypoints_xy,
@@ -80,7 +84,9 @@ GroundTarget GroundTarget::random_loop(const Eigen::Vector2d& center_xy, double 
 }
 
 double GroundTarget::arc_at(double t_s) const {
-  // Smooth start: speed v·(3x² − 2x³) over the first accel_time_s, then constant.
+  // Parked until start_delay_s; then a smooth start: speed v·(3x² − 2x³) over the first
+  // accel_time_s, then constant.
+  t_s -= config_.start_delay_s;
   const double v = config_.speed_mps;
   const double Ta = config_.accel_time_s;
   if (t_s <= 0.0) return 0.0;
@@ -133,6 +139,7 @@ Eigen::Vector3d GroundTarget::velocity_world(double t_s) const {
   Eigen::Vector2d tangent;
   point_at_arc(arc_at(t_s), &tangent);
   double speed = config_.speed_mps;
+  t_s -= config_.start_delay_s;
   if (t_s <= 0.0) speed = 0.0;
   else if (t_s < config_.accel_time_s) {
     const double x = t_s / config_.accel_time_s;
@@ -141,24 +148,29 @@ Eigen::Vector3d GroundTarget::velocity_world(double t_s) const {
   return Eigen::Vector3d(tangent.x(), tangent.y(), 0.0) * speed;
 }
 
-void GroundTarget::add_to(World& world) const {
+TargetObjectIds GroundTarget::add_to(World& world) const {
   const TargetConfig& c = config_;
   auto pose = [copy = *this](double t) { return copy.T_world_vehicle(t); };
-  world.add_dynamic(Shape::box(Eigen::Vector3d(0, 0, 0.08 + 0.5 * c.body_size_m.z()),
+  TargetObjectIds ids;
+  ids.body_ids.push_back(world.add_dynamic(Shape::box(Eigen::Vector3d(0, 0, 0.08 + 0.5 * c.body_size_m.z()),
                                c.body_size_m, c.body_reflectivity),
-                    pose);
+                    pose));
   const double chassis_top = 0.08 + c.body_size_m.z();
   const double ring_bottom = c.ring_center_height_m - 0.5 * c.ring_diameter_m;
   if (ring_bottom > chassis_top + 0.01) {
-    world.add_dynamic(Shape::cylinder(Eigen::Vector3d(0, 0, chassis_top), 0.02,
-                                      ring_bottom - chassis_top + 0.01, c.body_reflectivity),
-                      pose);
+    ids.body_ids.push_back(
+        world.add_dynamic(Shape::cylinder(Eigen::Vector3d(0, 0, chassis_top), 0.02,
+                                          ring_bottom - chassis_top + 0.01, c.body_reflectivity),
+                          pose));
   }
-  // Ring plane contains the heading: axis across it (vehicle y).
-  world.add_dynamic(Shape::ring(Eigen::Vector3d(0, 0, c.ring_center_height_m),
-                                Eigen::Vector3d::UnitY(), c.ring_diameter_m, c.ring_band_m,
-                                c.ring_thickness_m, c.ring_reflectivity),
-                    pose);
+  // Ring plane contains the heading: axis across it (vehicle y), turned by ring_yaw_rad.
+  ids.ring_ids.push_back(
+      world.add_dynamic(Shape::ring(Eigen::Vector3d(0, 0, c.ring_center_height_m),
+                                    so3::rot_z(c.ring_yaw_rad) * Eigen::Vector3d::UnitY(),
+                                    c.ring_diameter_m, c.ring_band_m,
+                                    c.ring_thickness_m, c.ring_reflectivity),
+                        pose));
+  return ids;
 }
 
 }  // namespace earol::sim

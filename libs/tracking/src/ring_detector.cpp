@@ -65,6 +65,8 @@ void RingDetectorConfig::validate() const {
               "ring_detector: need max_planes >= 0, plane_iterations >= 1");
   EAROL_CHECK(ransac_threshold_m > 0.0, "ring_detector.ransac_threshold_m must be positive");
   EAROL_CHECK(ransac_iterations >= 1, "ring_detector.ransac_iterations must be >= 1");
+  EAROL_CHECK(ransac_hypotheses >= 1 && ransac_hypotheses <= 16,
+              "ring_detector.ransac_hypotheses must be in 1…16, got " << ransac_hypotheses);
   EAROL_CHECK(
       ransac_voxel_m >= 0.0 && ransac_voxel_m < ransac_threshold_m * 2.0,
       "ring_detector.ransac_voxel_m must be in [0, 2 ransac_threshold_m), got " << ransac_voxel_m);
@@ -88,6 +90,86 @@ void RingDetectorConfig::validate() const {
               "ring_detector: max_hole_fraction and max_shell_fraction must be >= 0");
   EAROL_CHECK(min_inplane_spread_m >= 0.0 && min_inplane_spread_m < ring_radius_m,
               "ring_detector.min_inplane_spread_m must be in [0, ring_radius_m)");
+  sensor.validate();
+  EAROL_CHECK(ring_thickness_m > 0.0 && ring_thickness_m < ring_radius_m,
+              "ring_detector.ring_thickness_m must be in (0, ring_radius_m), got "
+                  << ring_thickness_m);
+  EAROL_CHECK(min_return_share >= 0.0 && min_return_share <= 1.0,
+              "ring_detector.min_return_share must be in [0, 1], got " << min_return_share);
+  EAROL_CHECK(min_arc_share >= 0.0 && min_arc_share <= 1.0,
+              "ring_detector.min_arc_share must be in [0, 1], got " << min_arc_share);
+  EAROL_CHECK(usable_return_factor > 0.0 && std::isfinite(usable_return_factor),
+              "ring_detector.usable_return_factor must be positive, got " << usable_return_factor);
+  EAROL_CHECK(hole_ray_radius_factor > 0.0 && hole_ray_radius_factor < 1.0,
+              "ring_detector.hole_ray_radius_factor must be in (0, 1), got "
+                  << hole_ray_radius_factor);
+  EAROL_CHECK(hole_behind_m >= 0.0, "ring_detector.hole_behind_m must be >= 0, got "
+                                        << hole_behind_m);
+  EAROL_CHECK(hole_front_m >= 0.0 && std::isfinite(hole_front_m),
+              "ring_detector.hole_front_m must be >= 0, got " << hole_front_m);
+  EAROL_CHECK(!std::isnan(points_z_max_m), "ring_detector.points_z_max_m must not be NaN");
+  EAROL_CHECK(max_arc_gap_deg > 0.0 && max_arc_gap_deg <= 360.0,
+              "ring_detector.max_arc_gap_deg must be in (0, 360], got " << max_arc_gap_deg);
+  EAROL_CHECK(max_see_through_ratio >= 0.0,
+              "ring_detector.max_see_through_ratio must be >= 0, got " << max_see_through_ratio);
+  EAROL_CHECK(max_blocked_share >= 0.0 && max_blocked_share <= 1.0,
+              "ring_detector.max_blocked_share must be in [0, 1], got " << max_blocked_share);
+}
+
+RingSensorModel RingSensorModel::from_lidar(const LidarParams& lidar) {
+  lidar.validate();
+  RingSensorModel m;
+  m.points_per_second = lidar.points_per_second;
+  m.frame_duration_s = 1.0 / lidar.frame_rate_hz;
+  m.min_elevation_deg = lidar.min_elevation_deg;
+  m.max_elevation_deg = lidar.max_elevation_deg;
+  return m;
+}
+
+void RingSensorModel::validate() const {
+  EAROL_CHECK(points_per_second > 0.0 && std::isfinite(points_per_second),
+              "ring_detector.sensor.points_per_second must be positive, got "
+                  << points_per_second);
+  EAROL_CHECK(frame_duration_s > 0.0 && std::isfinite(frame_duration_s),
+              "ring_detector.sensor.frame_duration_s must be positive, got " << frame_duration_s);
+  EAROL_CHECK(min_elevation_deg >= -90.0 && max_elevation_deg <= 90.0 &&
+                  min_elevation_deg < max_elevation_deg,
+              "ring_detector.sensor: need -90 <= min_elevation_deg < max_elevation_deg <= 90, got "
+                  << min_elevation_deg << ", " << max_elevation_deg);
+  EAROL_CHECK(lines >= 1, "ring_detector.sensor.lines must be >= 1, got " << lines);
+}
+
+double RingSensorModel::shots_per_steradian() const {
+  const double to_rad = M_PI / 180.0;
+  const double solid_angle =
+      2.0 * M_PI * (std::sin(max_elevation_deg * to_rad) - std::sin(min_elevation_deg * to_rad));
+  return points_per_second * frame_duration_s / solid_angle;
+}
+
+double RingSensorModel::full_view_range_m(double outer_radius_m) const {
+  const double quarter_span_rad = 0.25 * (max_elevation_deg - min_elevation_deg) * M_PI / 180.0;
+  return outer_radius_m / std::tan(quarter_span_rad);
+}
+
+double ring_projected_area(double outer_radius_m, double inner_radius_m, double band_m,
+                           double aspect_rad) {
+  EAROL_CHECK(outer_radius_m > 0.0 && inner_radius_m >= 0.0 && inner_radius_m < outer_radius_m &&
+                  band_m >= 0.0 && std::isfinite(aspect_rad),
+              "ring_projected_area: need 0 <= inner < outer radius, band >= 0 and a finite aspect");
+  const double c = std::abs(std::cos(aspect_rad)), s = std::abs(std::sin(aspect_rad));
+  const double solid = M_PI * outer_radius_m * outer_radius_m * c + 2.0 * outer_radius_m * band_m * s;
+  // See-through part: scaling the minor axis by 1/|cos α| turns both inner ellipses into
+  // circles of radius r_in δ = b·tan α apart; their lens area, scaled back by |cos α|.
+  double through = 0.0;
+  if (c > 1e-9) {
+    const double r = inner_radius_m, delta = band_m * s / c;
+    if (delta < 2.0 * r) {
+      const double lens =
+          2.0 * r * r * std::acos(delta / (2.0 * r)) - 0.5 * delta * std::sqrt(4.0 * r * r - delta * delta);
+      through = lens * c;
+    }
+  }
+  return std::max(0.0, solid - through);
 }
 
 const char* to_string(RingDetectionResult::Status status) {
@@ -394,8 +476,28 @@ int upright_circles(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, double
 /// refinement afterwards frees the orientation. Adaptive iteration count for 99 % confidence
 /// of the 2-point (else 3-point) sampler.
 CircleModel ransac_circle(const Points& pts, const std::vector<int>& thin,
-                          const RingDetectorConfig& c, std::mt19937& rng) {
+                          const RingDetectorConfig& c, std::mt19937& rng,
+                          std::vector<CircleModel>* top = nullptr, std::size_t top_count = 1) {
   CircleModel best;
+  if (top) top->clear();
+  // The best distinct hypotheses (centres a radius apart), best first: the ring's cluster
+  // also holds its mast, chassis and the walls it passes, and the best-scored circle is not
+  // always the ring; the acceptance tests after the refinement decide among them.
+  const auto keep = [&](const CircleModel& m) {
+    if (!top) return;
+    for (CircleModel& t : *top) {
+      if ((t.center - m.center).squaredNorm() < c.ring_radius_m * c.ring_radius_m) {
+        if (m.score > t.score) t = m;
+        std::sort(top->begin(), top->end(),
+                  [](const CircleModel& a, const CircleModel& b) { return a.score > b.score; });
+        return;
+      }
+    }
+    top->push_back(m);
+    std::sort(top->begin(), top->end(),
+              [](const CircleModel& a, const CircleModel& b) { return a.score > b.score; });
+    if (top->size() > top_count) top->pop_back();
+  };
   const int n = static_cast<int>(pts.size());
   if (n < 3) return best;
   const double r_min = c.ring_radius_m - c.radius_tolerance_m,
@@ -429,6 +531,7 @@ CircleModel ransac_circle(const Points& pts, const std::vector<int>& thin,
     for (int h = 0; h < count; ++h) {
       CircleModel& m = models[static_cast<std::size_t>(h)];
       count_support(pts, m, c);
+      if (m.inliers >= 3) keep(m);
       if (m.score <= best.score) continue;
       best = m;
       const double w = std::min(
@@ -454,6 +557,11 @@ enum Reject {
   kSpread,
   kHole,
   kShell,
+  kOutOfRange,
+  kFewForRange,
+  kHoleNotFree,
+  kSeeThrough,
+  kArcGap,
   kRejectCount
 };
 const char* reject_name(int r) {
@@ -476,6 +584,16 @@ const char* reject_name(int r) {
       return "filled hole";
     case kShell:
       return "surface around the band";
+    case kOutOfRange:
+      return "beyond the usable range";
+    case kFewForRange:
+      return "fewer returns than the sensor model needs";
+    case kHoleNotFree:
+      return "surface in or just behind the hole";
+    case kSeeThrough:
+      return "rays pass where the band should be";
+    case kArcGap:
+      return "one contiguous arc";
     default:
       return "other";
   }
@@ -655,11 +773,99 @@ double refine_circle(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d
 
 namespace {
 
-/// Steps 5–7 on one candidate cluster: the ring, or the reason it is not one.
-std::optional<RingDetection> fit_ring(const Points& pts, const Eigen::Vector3d& sensor_origin_world,
-                                      const RingDetectorConfig& c, std::mt19937& rng, int& reason) {
-  const Points sub = voxel_downsample(pts, c.ransac_voxel_m);
-  const CircleModel model = ransac_circle(sub, thin_points(sub, pts, 0.15, 0.035), c, rng);
+/// Expected returns of the configured ring in one frame of the configured sensor: shots per
+/// steradian × the ring's solid angle (projected area / range²).
+double predicted_ring_returns(const RingDetectorConfig& c, double range_m, double aspect_rad) {
+  const double outer = c.ring_radius_m + 0.5 * c.ring_thickness_m;
+  const double inner = c.ring_radius_m - 0.5 * c.ring_thickness_m;
+  // Closer than the range at which the ring spans half the elevation band, the band cuts it
+  // off (and the far-field solid angle breaks down): the count stops growing there.
+  const double r = std::max(range_m, c.sensor.full_view_range_m(outer));
+  // Perspective: the rays to the rim are tilted by up to atan(r_in / range) from the line of
+  // sight, so even face-on they see a strip of the band's inner surface; the orthographic
+  // area at the root-sum-square aspect accounts for it (+25 % face-on at 3 m, 4 % at 7 m).
+  const double aspect = std::hypot(aspect_rad, std::atan(inner / r));
+  return c.sensor.shots_per_steradian() * ring_projected_area(outer, inner, c.ring_band_m, aspect) /
+         (r * r);
+}
+
+/// Free space through the hole. A ray that crosses the ring's plane inside the hole must
+/// return from well behind the plane (or not at all); a return on the plane or within
+/// hole_behind_m behind it or hole_front_m in front of it is a surface the "circle" is drawn
+/// on: the MID360's scan curves on a wall, a crate face, a pilaster, a tree crown bulging
+/// towards the sensor; so is any return inside the hole's slab. The ring's own returns (within
+/// two thresholds of the circle) are not counted; returns farther in front of the plane are
+/// occluders and say nothing about the hole.
+void count_hole_rays(const Points& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& center,
+                     const Eigen::Vector3d& normal, double radius, const RingDetectorConfig& c,
+                     int& free_rays, int& blocked_rays, std::array<bool, 36>& see_through) {
+  free_rays = 0;
+  blocked_rays = 0;
+  see_through.fill(false);
+  Eigen::Vector3d bu, bv;
+  tangent_basis(normal, bu, bv);
+  const double band_half = 0.5 * c.ring_thickness_m + 0.02;
+  // A ray that crosses the plane on the band's footprint and returns from well behind it
+  // passed where the band should be: that part of the circle is not there.
+  const auto crossing = [&](const Eigen::Vector3d& q, double behind) {
+    const double rho_q = q.norm();
+    if (behind > c.hole_behind_m && std::abs(rho_q - radius) < band_half) {
+      const int b = std::clamp(
+          static_cast<int>((std::atan2(q.dot(bv), q.dot(bu)) + M_PI) / (2.0 * M_PI) * 36.0), 0, 35);
+      see_through[static_cast<std::size_t>(b)] = true;
+    }
+  };
+  const double h0 = (center - origin).dot(normal);  // signed distance of the plane from the origin
+  const double hole2 = std::pow(c.hole_ray_radius_factor * radius, 2);
+  const double band2 = std::pow(2.0 * c.ransac_threshold_m, 2);
+  const double reach2 = std::pow(radius + std::max(c.hole_front_m, c.hole_behind_m), 2);
+  for (const Eigen::Vector3d& p : scene) {
+    const Eigen::Vector3d d = p - center;
+    if (d.squaredNorm() > reach2) {
+      // Far from the ring: only a ray through the hole to a far return matters (free).
+      const Eigen::Vector3d v = p - origin;
+      const double dn = v.dot(normal);
+      if (std::abs(dn) < 1e-9) continue;
+      const double s = h0 / dn;
+      if (s <= 0.0 || s >= 1.0) continue;
+      const Eigen::Vector3d q = origin + s * v - center;
+      const double behind = (1.0 - s) * v.norm();
+      if (q.squaredNorm() <= hole2 && behind > c.hole_behind_m) ++free_rays;
+      crossing(q, behind);
+      continue;
+    }
+    const double a = d.dot(normal);
+    const double rho = std::sqrt(std::max(0.0, d.squaredNorm() - a * a));
+    if (a * a + (rho - radius) * (rho - radius) < band2) continue;  // the ring itself
+    // A return inside the hole's slab (a surface crossing the hole, e.g. a wall seen edge-on
+    // through a "ring" drawn around its end) blocks it whatever ray brought it.
+    const double toward_sensor = a * (h0 < 0.0 ? 1.0 : -1.0);  // > 0: in front of the plane
+    if (rho * rho <= hole2 && toward_sensor < c.hole_front_m && toward_sensor > -c.hole_behind_m) {
+      ++blocked_rays;
+      continue;
+    }
+    const Eigen::Vector3d v = p - origin;
+    const double dn = v.dot(normal);
+    if (std::abs(dn) < 1e-9) continue;
+    const double s = h0 / dn;  // the ray origin + s·v meets the plane
+    if (s <= 0.0) continue;
+    const Eigen::Vector3d q = origin + s * v - center;
+    const double behind = (1.0 - s) * v.norm();  // along the ray, past the plane [m]
+    crossing(q, behind);
+    if (q.squaredNorm() > hole2) continue;
+    if (behind > c.hole_behind_m)
+      ++free_rays;
+    else if (behind > -c.hole_front_m)
+      ++blocked_rays;
+  }
+}
+
+/// Steps 6–7 from one circle hypothesis: the ring, or the reason it is not one.
+std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Points& pts,
+                                           const Points& scene,
+                                           const Eigen::Vector3d& sensor_origin_world,
+                                           const RingDetectorConfig& c, double usable_range_m,
+                                           int& reason) {
   reason = kTooFewInliers;
   if (model.inliers < 3) return std::nullopt;
   Eigen::Vector3d center = model.center, normal = model.normal;
@@ -754,6 +960,75 @@ std::optional<RingDetection> fit_ring(const Points& pts, const Eigen::Vector3d& 
     center += normal * (axial[k] - 0.5 * c.ring_band_m);
   }
 
+  // The sensor model: at this range and aspect the band gives about `predicted` returns in a
+  // frame; clutter at the MID360's sparse density matches a 1 m circle with 6 returns as
+  // easily as the ring does, so require a share of what the ring would give and a share of
+  // the arc those returns would cover. (No upper bound: the ring's cluster holds its mast and
+  // chassis, whose returns near the circle cost 5 % recall in the maze and removed no clutter.)
+  const Eigen::Vector3d los = center - sensor_origin_world;
+  const double range = los.norm();
+  reason = kOutOfRange;
+  if (range > usable_range_m) return std::nullopt;
+  const double aspect = std::acos(std::min(1.0, std::abs(los.dot(normal)) / std::max(range, 1e-9)));
+  // Returns above points_z_max_m were removed by the caller (a crop): only the share of the
+  // circle below it can return. The circle's height is z_c + r·A·cos(θ − θ₀), A = |n × ẑ|.
+  double visible = 1.0;
+  if (std::isfinite(c.points_z_max_m)) {
+    const double amplitude = radius * std::sqrt(std::max(0.0, 1.0 - normal.z() * normal.z()));
+    visible = amplitude < 1e-9
+                  ? (center.z() <= c.points_z_max_m ? 1.0 : 0.0)
+                  : 1.0 - std::acos(std::clamp((c.points_z_max_m - center.z()) / amplitude, -1.0, 1.0)) / M_PI;
+  }
+  const double predicted = visible * predicted_ring_returns(c, range, aspect);
+  // The band's returns spread over its width and thickness plus the range noise along
+  // oblique rays, beyond the inlier threshold: the model's count is compared with the returns
+  // within two thresholds of the circle (what the band can return from).
+  int support = 0;
+  for (const Eigen::Vector3d& p : pts)
+    support += point_to_circle_distance(p, center, normal, radius) <= 2.0 * c.ransac_threshold_m;
+  reason = kFewForRange;
+  if (support < std::max<double>(c.min_inliers, std::ceil(c.min_return_share * predicted)))
+    return std::nullopt;
+
+  reason = kCoverage;
+  const double expected_coverage = 1.0 - std::pow(35.0 / 36.0, std::min(predicted, 1000.0));
+  if (coverage < c.min_arc_share * expected_coverage) return std::nullopt;
+  int free_rays = 0, blocked_rays = 0;
+  std::array<bool, 36> see_through{};
+  count_hole_rays(scene, sensor_origin_world, center, normal, radius, c, free_rays, blocked_rays,
+                  see_through);
+  reason = kHoleNotFree;
+  if (blocked_rays >= 2 && blocked_rays > c.max_blocked_share * (free_rays + blocked_rays))
+    return std::nullopt;
+  // The visible arc: bins with returns on the circle against bins that rays crossed on the
+  // band's footprint to return from behind it (a circle fitted to a trunk, a wall's end or a
+  // crate edge continues into free space there; a ring's band stops those rays).
+  std::array<bool, 36> inlier_bins{};
+  Eigen::Vector3d bu, bv;
+  tangent_basis(normal, bu, bv);  // the basis count_hole_rays bins with
+  for (const Eigen::Vector3d& p : inliers) {
+    const Eigen::Vector3d d = p - center;
+    const int b = std::clamp(
+        static_cast<int>((std::atan2(d.dot(bv), d.dot(bu)) + M_PI) / (2.0 * M_PI) * 36.0), 0, 35);
+    inlier_bins[static_cast<std::size_t>(b)] = true;
+  }
+  int seen_bins = 0, through_bins = 0;
+  for (std::size_t b = 0; b < 36; ++b) {
+    seen_bins += inlier_bins[b];
+    through_bins += see_through[b] && !inlier_bins[b];
+  }
+  // Largest run of empty bins around the circle: the MID360's strokes cross a ring at several
+  // places; one contiguous arc is what a trunk, a pole or a wall's end gives.
+  int gap = 0, run = 0;
+  for (int k = 0; k < 72; ++k) {
+    run = inlier_bins[static_cast<std::size_t>(k % 36)] ? 0 : run + 1;
+    gap = std::max(gap, std::min(run, 36));
+  }
+  reason = kArcGap;
+  if (gap * 10.0 > c.max_arc_gap_deg + 360.0 * (1.0 - visible)) return std::nullopt;
+  reason = kSeeThrough;
+  if (through_bins > c.max_see_through_ratio * seen_bins) return std::nullopt;
+
   RingDetection det;
   det.center_world = center;
   det.normal_world = normal;
@@ -765,13 +1040,70 @@ std::optional<RingDetection> fit_ring(const Points& pts, const Eigen::Vector3d& 
   det.score = n_in * coverage;
   det.hole_points = fit.in_hole;
   det.shell_points = fit.in_shell;
+  det.range_m = range;
+  det.aspect_rad = aspect;
+  det.predicted_returns = predicted;
+  det.hole_free_returns = free_rays;
+  det.hole_blocked_returns = blocked_rays;
+  det.see_through_bins = through_bins;
+  det.max_arc_gap_deg = 10.0 * gap;
   return det;
+}
+
+/// Steps 5–7 on one candidate cluster: the best of the top hypotheses that passes, or the
+/// reason the best one failed.
+std::optional<RingDetection> fit_ring(const Points& pts, const Points& scene,
+                                      const Eigen::Vector3d& sensor_origin_world,
+                                      const RingDetectorConfig& c, double usable_range_m,
+                                      std::mt19937& rng, int& reason) {
+  const Points sub = voxel_downsample(pts, c.ransac_voxel_m);
+  std::vector<CircleModel> top;
+  ransac_circle(sub, thin_points(sub, pts, 0.15, 0.035), c, rng, &top,
+                static_cast<std::size_t>(c.ransac_hypotheses));
+  reason = kTooFewInliers;
+  for (std::size_t h = 0; h < top.size(); ++h) {
+    int why = kTooFewInliers;
+    std::optional<RingDetection> det =
+        fit_ring_from(top[h], pts, scene, sensor_origin_world, c, usable_range_m, why);
+    if (det) return det;
+    if (h == 0) reason = why;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
 
 RingDetector::RingDetector(const RingDetectorConfig& config) : config_(config) {
   config_.validate();
+  // The face-on prediction falls monotonically with range: bisect predicted(r) =
+  // usable_return_factor · min_inliers, within [full-view range, max_range_m].
+  const double needed = config_.usable_return_factor * config_.min_inliers;
+  min_usable_range_m_ = std::min(
+      config_.max_range_m,
+      config_.sensor.full_view_range_m(config_.ring_radius_m + 0.5 * config_.ring_thickness_m));
+  double lo = min_usable_range_m_, hi = config_.max_range_m;
+  if (predicted_ring_returns(config_, hi, 0.0) >= needed) {
+    usable_range_m_ = hi;
+  } else {
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (predicted_ring_returns(config_, mid, 0.0) >= needed ? lo : hi) = mid;
+    }
+    usable_range_m_ = lo;
+  }
+}
+
+double RingDetector::predicted_returns(double range_m, double aspect_rad) const {
+  EAROL_CHECK(range_m > 0.0 && std::isfinite(range_m) && std::isfinite(aspect_rad),
+              "RingDetector::predicted_returns: need a positive finite range and a finite aspect, "
+              "got " << range_m << " m, " << aspect_rad << " rad");
+  return predicted_ring_returns(config_, range_m, aspect_rad);
+}
+
+int RingDetector::required_returns(double range_m, double aspect_rad) const {
+  const double predicted = predicted_returns(range_m, aspect_rad);
+  return std::max(config_.min_inliers,
+                  static_cast<int>(std::ceil(config_.min_return_share * predicted)));
 }
 
 RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& points_world,
@@ -796,17 +1128,23 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
   }
   const RingDetectorConfig& c = config_;
 
-  // 1. Crop by range (and the tracker's region of interest).
-  Points kept;
+  // 1. Crop by range: the ring's points lie within a radius of a centre inside the usable
+  // range (and the tracker's region of interest). `scene` keeps every finite return for the
+  // free-space test through the hole.
+  Points kept, scene;
   kept.reserve(points_world.size());
-  const double min_r2 = c.min_range_m * c.min_range_m, max_r2 = c.max_range_m * c.max_range_m;
+  scene.reserve(points_world.size());
+  const double reach = std::min(c.max_range_m, usable_range_m_ + c.ring_radius_m + c.ring_thickness_m);
+  const double min_r2 = c.min_range_m * c.min_range_m, max_r2 = reach * reach;
   for (const Eigen::Vector3d& p : points_world) {
     if (!p.allFinite()) {
       ++result.points_non_finite;
       continue;
     }
     const double r2 = (p - sensor_origin_world).squaredNorm();
-    if (r2 < min_r2 || r2 > max_r2) continue;
+    if (r2 < min_r2) continue;
+    scene.push_back(p);
+    if (r2 > max_r2) continue;
     if (roi && (p - roi->center_world).squaredNorm() > roi->radius_m * roi->radius_m) continue;
     kept.push_back(p);
   }
@@ -893,7 +1231,8 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     pts.reserve(cand.size());
     for (int i : cand) pts.push_back(cloud[static_cast<std::size_t>(i)]);
     int reason = 0;
-    const std::optional<RingDetection> det = fit_ring(pts, sensor_origin_world, c, rng, reason);
+    const std::optional<RingDetection> det =
+        fit_ring(pts, scene, sensor_origin_world, c, usable_range_m_, rng, reason);
     if (det)
       result.rings.push_back(*det);
     else

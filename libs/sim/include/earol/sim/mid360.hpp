@@ -41,6 +41,19 @@ struct Mid360Config {
   void validate() const;
 };
 
+/// Ground truth of a scan, one entry per returned point in the order of `LidarScan::points`:
+/// the object the ray hit (`RayHit::object_id`: World::kGroundId, World::kPointCloudId, a
+/// static shape index, World::kDynamicIdBase + k, or kAirframeId for the vehicle's own
+/// arms and landing gear) and the world z of the return (range noise included), which is
+/// what the crop tests.
+struct ScanTruth {
+  std::vector<int> object_id;
+  std::vector<float> hit_z_world;
+};
+
+/// Object id of returns from the vehicle's own airframe (distinct from every World id).
+inline constexpr int kAirframeId = -3;
+
 class Mid360 {
  public:
   using PoseFunction = std::function<Eigen::Isometry3d(double t_s)>;
@@ -52,9 +65,11 @@ class Mid360 {
   /// One frame of duration 1/frame_rate starting at t_start_s. T_world_lidar(t) is the true
   /// sensor pose. Points are in the LiDAR frame at their own time, stamped relative to
   /// t_start_s. crop_above_m > 0 drops returns whose world z exceeds it (the paper's maze
-  /// setting); airframe returns are never cropped.
+  /// setting); airframe returns are never cropped. `truth` (optional) receives the label of
+  /// every returned point. The range noise of shot k is drawn whether or not the shot returns
+  /// or is cropped, so the noise of a point does not depend on the crop (see crop_scan).
   LidarScan scan(const World& world, const PoseFunction& T_world_lidar, double t_start_s,
-                 double crop_above_m = 0.0) const;
+                 double crop_above_m = 0.0, ScanTruth* truth = nullptr) const;
 
   /// Direction (sensor frame, unit) and line of shot k (k = round(t·points_per_second)).
   Eigen::Vector3d direction(std::int64_t shot_index, int* line = nullptr) const;
@@ -74,5 +89,13 @@ class Mid360 {
   std::vector<Shape> airframe_lidar_;
   std::vector<Eigen::Vector4d> airframe_cone_;  ///< per part: cone axis, cos half-angle
 };
+
+/// The crop of `Mid360::scan` applied afterwards: keeps the points whose truth z does not
+/// exceed crop_above_m (all of them when crop_above_m <= 0) and every airframe return, in
+/// order; `kept` (optional) receives their labels. Bit for bit,
+/// crop_scan(scan(…, 0, &truth), truth, c) == scan(…, c). Throws when truth and scan sizes
+/// differ.
+LidarScan crop_scan(const LidarScan& scan, const ScanTruth& truth, double crop_above_m,
+                    ScanTruth* kept = nullptr);
 
 }  // namespace earol::sim

@@ -24,8 +24,18 @@ struct TargetConfig {
   double ring_reflectivity = 0.9;
   double body_reflectivity = 0.4;
   double ground_height_m = 0.0;    ///< [m]
+  double start_delay_s = 0.0;      ///< parked at the path's start until this time, then sets off [s]
+  /// Rotation of the ring's axis about the vertical, from the vehicle's lateral axis (0: the
+  /// ring's plane contains the heading, seen edge-on from behind; π/4: an ellipse) [rad].
+  double ring_yaw_rad = 0.0;
 
   void validate() const;
+};
+
+/// World object ids of a target added to a World (RayHit::object_id / ScanTruth labels).
+struct TargetObjectIds {
+  std::vector<int> ring_ids;  ///< the ring
+  std::vector<int> body_ids;  ///< chassis and mast
 };
 
 class GroundTarget {
@@ -44,8 +54,9 @@ class GroundTarget {
   Eigen::Vector3d velocity_world(double t_s) const;
   double path_length_m() const { return arc_.back(); }
 
-  /// Add the chassis and the ring (its axis across the heading) as dynamic objects.
-  void add_to(World& world) const;
+  /// Add the chassis, the mast and the ring (its axis across the heading) as dynamic
+  /// objects; returns their ids so that a caller can tell ring returns from others.
+  TargetObjectIds add_to(World& world) const;
 
   const TargetConfig& config() const { return config_; }
 

@@ -40,8 +40,39 @@
 #include <vector>
 
 #include "earol/core/distance_field.hpp"
+#include "earol/core/platform.hpp"
 
 namespace earol::tracking {
+
+/// How densely the LiDAR samples the scene in one frame, for the expected number of returns
+/// on the ring. The MID360 spreads points_per_second · frame_duration_s shots over 360° of
+/// azimuth and the elevation band; the model takes the density as uniform over that band's
+/// solid angle, 2π (sin θ_max − sin θ_min) (earol's pattern is uniform in elevation, so the
+/// true density varies as 1/cos θ: −12 % at the horizon, +44 % at 52°; the ring ahead of the
+/// tilted mount sits near θ ≈ 20°, where the mean is 6 % high).
+struct RingSensorModel {
+  double points_per_second = 200000.0;  ///< shots per second [1/s]
+  double frame_duration_s = 0.1;        ///< duration of one scan given to detect() [s]
+  double min_elevation_deg = -7.0;      ///< lower edge of the elevation band [deg]
+  double max_elevation_deg = 52.0;      ///< upper edge of the elevation band [deg]
+  int lines = 4;  ///< laser channels (they share the shots: the density does not depend on it)
+
+  /// The model of a LiDAR described by `lidar` (frame = 1 / frame_rate_hz).
+  static RingSensorModel from_lidar(const LidarParams& lidar);
+  /// Shots per steradian in one frame [1/sr].
+  double shots_per_steradian() const;
+  /// Range at which a ring of this outer radius spans half the elevation band; closer, the
+  /// band cuts it off and the model stops growing its return count [m].
+  double full_view_range_m(double outer_radius_m) const;
+  void validate() const;
+};
+
+/// Projected (silhouette) area of a ring band seen from far away at `aspect_rad` between the
+/// line of sight and the ring's axis (0: face-on): the solid tube of outer radius R and length
+/// b projects to πR²|cos α| + 2R·b·sin α; the see-through part is the overlap of the front
+/// and back rims' inner ellipses (semi-axes r_in, r_in |cos α|, offset b sin α) [m²].
+double ring_projected_area(double outer_radius_m, double inner_radius_m, double band_m,
+                           double aspect_rad);
 
 /// Parameters of `RingDetector`. Defaults fit the paper's target: a 1 m ring with a 5–10 cm
 /// band seen by a MID360 (2 cm range noise) within about 10 m.
@@ -76,6 +107,7 @@ struct RingDetectorConfig {
   double ransac_threshold_m =
       0.05;                     ///< inlier distance to the circle: half the band (4 cm) + noise [m]
   int ransac_iterations = 1200;  ///< maximum RANSAC iterations per cluster (adaptive, 99 %)
+  int ransac_hypotheses = 1;     ///< best distinct circles per cluster refined and tested
   double ransac_voxel_m =
       0.06;  ///< hypotheses are sampled and scored on a voxel-downsampled cluster, so
              ///< that a dense chassis face near the sensor does not outnumber the thin ring [m]
@@ -110,6 +142,37 @@ struct RingDetectorConfig {
   double min_hole_clearance_m = 0.0;
   std::uint32_t seed = 1;   ///< RANSAC seed (deterministic runs)
 
+  // ---- Sensor model: what the ring should give at its range and aspect -----------------
+  RingSensorModel sensor;  ///< the LiDAR's density; RingSensorModel::from_lidar(vehicle.lidar)
+  double ring_thickness_m = 0.03;  ///< radial thickness of the band (outer radius =
+                                   ///< ring_radius_m + thickness/2) [m]
+  double points_z_max_m =
+      std::numeric_limits<double>::infinity();  ///< the caller removed returns above this
+                                                ///< world z (a crop): only the ring's part
+                                                ///< below it is expected to return [m]
+  double min_return_share =
+      0.4;  ///< inliers ≥ max(min_inliers, share × predicted returns at the fit's range/aspect)
+  double min_arc_share =
+      0.2;  ///< arc coverage ≥ share × the coverage the predicted returns would give
+  double usable_return_factor = 1.0;  ///< the usable range is where the face-on prediction
+                                      ///< falls to factor × min_inliers (capped by max_range_m)
+  // ---- Free space through the hole -------------------------------------------------------
+  double hole_ray_radius_factor =
+      0.7;  ///< rays crossing the ring's plane within this share of the radius pass the hole
+  double hole_behind_m =
+      0.3;  ///< a return through the hole closer than this behind (or in front of) the plane
+            ///< lies on a surface the circle is drawn on: the hole is not free [m]
+  double hole_front_m =
+      0.3;  ///< returns through the hole up to this far in front of the plane block it too (a
+            ///< convex surface the circle is drawn on); farther ones are occluders [m]
+  double max_arc_gap_deg =
+      230.0;  ///< largest empty arc of the circle between inliers [deg] (360: off)
+  double max_see_through_ratio =
+      1.0;  ///< angular bins of the circle where rays cross the band's footprint and return
+            ///< from behind it, per bin holding inliers: the circle continues where nothing is
+  double max_blocked_share =
+      0.2;  ///< largest share of the through-hole returns that may be blocked (≥ 2 blocked)
+
   void validate() const;
 };
 
@@ -126,6 +189,14 @@ struct RingDetection {
   double score = 0.0;         ///< inliers × arc coverage: what ranks the detections
   int hole_points = 0;        ///< returns inside the hole (in the plane, ρ < 0.6 r)
   int shell_points = 0;       ///< returns 1.5–3 inlier thresholds from the circle
+  double range_m = 0.0;       ///< sensor to centre [m]
+  double aspect_rad = 0.0;    ///< line of sight to axis (0: face-on) [rad]
+  double predicted_returns = 0.0;  ///< the sensor model's expectation at range and aspect
+                                   ///< (the part below points_z_max_m)
+  int hole_free_returns = 0;       ///< returns through the hole well behind the plane
+  int hole_blocked_returns = 0;    ///< returns through the hole on or near the plane
+  int see_through_bins = 0;  ///< 10° bins without inliers where rays crossed the band's place
+  double max_arc_gap_deg = 0.0;  ///< largest empty arc between inliers [deg]
 };
 
 /// Outcome of `RingDetector::detect`.
@@ -156,6 +227,17 @@ class RingDetector {
 
   const RingDetectorConfig& config() const { return config_; }
 
+  /// Expected returns on the ring in one frame at range_m and aspect_rad (0: face-on).
+  double predicted_returns(double range_m, double aspect_rad = 0.0) const;
+  /// Inliers a detection at range_m and aspect_rad needs: max(min_inliers, ⌈share·predicted⌉).
+  int required_returns(double range_m, double aspect_rad = 0.0) const;
+  /// Largest range at which a face-on ring is expected to give the inliers the acceptance
+  /// needs (usable_return_factor × min_inliers), capped by max_range_m [m].
+  double usable_range_m() const { return usable_range_m_; }
+  /// Smallest modelled range: closer, the elevation band cuts the ring off
+  /// (RingSensorModel::full_view_range_m; 1.9 m for the MID360 and the 1 m ring) [m].
+  double min_usable_range_m() const { return min_usable_range_m_; }
+
   /// Detect rings in a (deskewed) scan of world points seen from sensor_origin_world.
   /// `map` (optional, e.g. the planner's ESDF) enables the hole test of min_hole_clearance_m.
   RingDetectionResult detect(const std::vector<Eigen::Vector3d>& points_world,
@@ -165,6 +247,8 @@ class RingDetector {
 
  private:
   RingDetectorConfig config_;
+  double usable_range_m_ = 0.0;
+  double min_usable_range_m_ = 0.0;
 };
 
 /// Least-squares refinement of a 3-D circle (centre, unit normal, radius) on the given points,
