@@ -25,6 +25,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -168,6 +169,7 @@ struct Score {
   int frames = 0, positives = 0, recalled = 0;
   int reported = 0, correct = 0, false_reports = 0;
   int false_on_negatives = 0;  ///< false reports on frames that are not positive
+  std::array<int, 3> band_positives{}, band_recalled{};  ///< range < 3 m, 3–5 m, ≥ 5 m
   std::vector<double> ms;
   double precision() const { return reported > 0 ? static_cast<double>(correct) / reported : 1.0; }
   double recall() const { return positives > 0 ? static_cast<double>(recalled) / positives : 0.0; }
@@ -218,6 +220,12 @@ Score evaluate(const et::RingDetector& labeller, const et::RingDetector& detecto
                      (f.has_target && (d.center_world - f.target_center).norm() <= kTrueWithinM);
     }
     sc.recalled += pos && found_target;
+    if (pos) {
+      const double range = (f.target_center - f.origin_world).norm();
+      const std::size_t band = range < 3.0 ? 0 : (range < 5.0 ? 1 : 2);
+      ++sc.band_positives[band];
+      sc.band_recalled[band] += found_target;
+    }
   }
   return sc;
 }
@@ -228,6 +236,10 @@ void print(const std::string& name, const Score& s) {
       "(%d false), detector median %.2f ms/frame\n",
       name.c_str(), s.frames, s.positives, 100.0 * s.recall(), s.recalled, s.reported,
       100.0 * s.precision(), s.false_reports, s.median_ms());
+  if (s.positives > 0)
+    std::printf("%s: recall by range: < 3 m %d/%d, 3-5 m %d/%d, >= 5 m %d/%d\n", name.c_str(),
+                s.band_recalled[0], s.band_positives[0], s.band_recalled[1], s.band_positives[1],
+                s.band_recalled[2], s.band_positives[2]);
   ::testing::Test::RecordProperty(name + "_precision_permille",
                                   static_cast<int>(1000 * s.precision()));
   ::testing::Test::RecordProperty(name + "_recall_permille", static_cast<int>(1000 * s.recall()));

@@ -4,7 +4,8 @@
 /// using RANSAC") in a LiDAR scan given in world coordinates.
 ///
 /// Pipeline (`detect`):
-///  1. crop by range (and the tracker's region of interest), drop NaN/inf points;
+///  1. crop by range (the model's usable range, and the tracker's region of interest), drop
+///     NaN/inf points (counted);
 ///  2. ground removal (points near the lowest point of their 2-D grid cell);
 ///  3. Euclidean clustering with a tolerance wider than the gaps of the MID360's sparse
 ///     zig-zag on the ring, so that one ring is one cluster;
@@ -25,7 +26,19 @@
 ///     the surfaces facing the sensor, so the centre is moved to half a band behind the
 ///     front face along the normal;
 ///  7. checks of axis tilt, inlier count, arc coverage, in-plane spread, RMS, measured radius,
-///     hole and shell; detections of one ring from two candidates are merged (best kept).
+///     hole and shell; then the sensor model (`RingSensorModel`): the centre within the usable
+///     range, the returns within two thresholds of the circle at least min_return_share of the
+///     returns the ring gives at its range and aspect, the arc coverage a share of what those
+///     returns would cover, no empty arc wider than max_arc_gap_deg; and the scene's free space
+///     (all returns of the frame): rays through the hole must not end on a surface within
+///     hole_front_m / hole_behind_m of the plane (a circle drawn on a wall, crate, pilaster),
+///     and rays crossing the band's place must not return from behind it (a circle continued
+///     past a trunk or a wall's end); detections of one ring from two candidates are merged.
+///
+/// Measured on labelled simulator frames (tests/tracking/test_ring_detector_labels.cpp, the
+/// flight stack's configuration, full frames): precision 100 % in maze and outdoor, nothing on
+/// target-free frames; recall 74.5 % (maze) and 73.2 % (outdoor) over the frames where the
+/// model expects the ring to be detectable.
 ///
 /// Why (per-frame diagnosis on the simulator's MID360 scans, benchmarks/RESULTS.md): a 0.1 s
 /// frame puts 12–40 returns on the ring at 4–5 m, in fragments up to a diameter apart; in the
