@@ -33,21 +33,15 @@
 #include <thread>
 #include <vector>
 
-#include <errno.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 
 #include "app_common.hpp"
+#include "bench_jobs.hpp"
 #include "earol/core/error.hpp"
 #include "earol/io/pcd.hpp"
 #include "earol/sim/world.hpp"
-
-extern char** environ;  // posix_spawn's environment: this process's
+#include "earol/yaw/tracking_metrics.hpp"
 
 namespace earol::app {
 
@@ -56,6 +50,9 @@ namespace {
 namespace fs = std::filesystem;
 
 /// The paper's headline figures (section VII and the abstract), for the report's tables.
+/// ψ_th of EAROL Eq. (T) (yaw::Config's default), for Σ T(ψ) of the report [deg].
+constexpr double kTrackingDeadZoneDeg = 10.0;
+
 struct PaperFigures {
   static constexpr double kTrackingCumulativeReductionPct = 81.0;
   static constexpr double kTrackingMaxReductionPct = 73.0;
@@ -65,214 +62,28 @@ struct PaperFigures {
   static constexpr double kOutdoorMapErrorGoalM = 0.05;               // issue 11's goal
 };
 
-/// "1-10", "3", "1,4,7" or "1-3,8" → sorted unique seeds.
-std::vector<std::uint64_t> parse_seeds(const std::string& text) {
-  std::vector<std::uint64_t> seeds;
-  std::stringstream list(text);
-  std::string item;
-  auto number = [&](const std::string& s) -> std::uint64_t {
-    EAROL_CHECK(!s.empty() && s.find_first_not_of("0123456789") == std::string::npos,
-                "--seeds: '" << s << "' in '" << text << "' is not a non-negative integer");
-    return std::stoull(s);
-  };
-  while (std::getline(list, item, ',')) {
-    const std::size_t dash = item.find('-');
-    if (dash == std::string::npos) {
-      seeds.push_back(number(item));
-    } else {
-      const std::uint64_t a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
-      EAROL_CHECK(a <= b && b - a < 1000, "--seeds: bad range '" << item << "'");
-      for (std::uint64_t s = a; s <= b; ++s) seeds.push_back(s);
-    }
-  }
-  std::sort(seeds.begin(), seeds.end());
-  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
-  EAROL_CHECK(!seeds.empty(), "--seeds: no seeds in '" << text << "'");
-  return seeds;
-}
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-/// One child run: its folder and arguments (the executable is this one).
-struct Job {
-  std::string name;
-  std::string kind;     ///< outdoor | track | localization (the timing breakdown's rows)
-  std::string dir;      ///< log.txt and the `done` marker
-  std::string command;  ///< arguments after the executable
-  double cost = 0.0;    ///< expected CPU time [s], for the longest-first order
-  /// Work of this process on the run's outputs (e.g. the map accuracy), done by the worker
-  /// that ran it, right after it, so that it overlaps the other workers' runs.
-  std::function<void()> after;
-  int exit_code = -1;
-  double wall_s = 0.0;
-  double cpu_s = 0.0;  ///< user + system time of the child [s]
-  double max_rss_mb = 0.0;
-  bool reused = false;
-};
-
-/// Runs `command` as /bin/sh -c with stdout and stderr into `log`; fills exit code, wall and
-/// CPU time (wait4's resource usage of the child) of the job.
-void spawn_and_wait(Job& job, const std::string& exe) {
-  const std::string shell_command = "exec " + quote(exe) + " " + job.command;
-  const std::string log = job.dir + "/log.txt";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> argv = {const_cast<char*>("sh"), const_cast<char*>("-c"),
-                             const_cast<char*>(shell_command.c_str()), nullptr};
-  const auto t0 = std::chrono::steady_clock::now();
-  pid_t pid = -1;
-  const int spawned = posix_spawn(&pid, "/bin/sh", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  job.exit_code = -1;
-  if (spawned == 0) {
-    int status = 0;
-    rusage usage{};
-    pid_t waited = -1;
-    do {
-      waited = wait4(pid, &status, 0, &usage);
-    } while (waited == -1 && errno == EINTR);
-    if (waited == pid) {
-      job.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      auto seconds = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
-      job.cpu_s = seconds(usage.ru_utime) + seconds(usage.ru_stime);
-      job.max_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
-    }
-  }
-  job.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// Runs the jobs, `jobs` at a time, longest expected first (so that the workers finish
-/// together), each as `command > dir/log.txt 2>&1`. A job whose folder holds a `done` file with
-/// the same command is reused when `reuse` is set. Each job's `after` runs once it is done.
-void run_jobs(std::vector<Job>& all, const std::string& exe, int jobs, bool reuse) {
-  std::vector<std::size_t> order(all.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all[a].cost > all[b].cost; });
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> finished{0};
-  std::mutex print_mutex;
-  std::vector<std::string> after_errors;
-  Progress progress("bench paper: " + std::to_string(all.size()) + " runs");
-  auto worker = [&] {
-    for (std::size_t k = next++; k < order.size(); k = next++) {
-      Job& job = all[order[k]];
-      fs::create_directories(job.dir);
-      const std::string done = job.dir + "/done";
-      if (reuse && fs::exists(done)) {
-        // done: command, wall [s], CPU [s], exit code, max RSS [MB] of the original run.
-        std::ifstream f(done);
-        std::string line;
-        std::getline(f, line);
-        if (line == job.command) {
-          job.reused = true;
-          job.exit_code = 0;
-          f >> job.wall_s >> job.cpu_s >> job.exit_code >> job.max_rss_mb;
-        }
-      }
-      if (!job.reused) {
-        fs::remove(done);
-        spawn_and_wait(job, exe);
-        // 0: success, 1: the run completed but e.g. the mission failed — both are results.
-        if (job.exit_code == 0 || job.exit_code == 1) {
-          std::ofstream(done) << job.command << "\n" << job.wall_s << "\n" << job.cpu_s << "\n"
-                              << job.exit_code << "\n" << job.max_rss_mb << "\n";
-        }
-      }
-      if (job.after && (job.exit_code == 0 || job.exit_code == 1)) {
-        try {
-          job.after();
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(print_mutex);
-          after_errors.push_back(job.name + ": " + e.what());
-        }
-      }
-      const int n = ++finished;
-      std::lock_guard<std::mutex> lock(print_mutex);
-      progress.update(static_cast<double>(n) / static_cast<double>(all.size()), job.name);
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int k = 0; k < std::max(1, jobs); ++k) threads.emplace_back(worker);
-  for (std::thread& t : threads) t.join();
-  progress.done();
-  EAROL_CHECK(after_errors.empty(), "reading the runs' outputs failed: " << after_errors.front());
-}
-
-/// The 1-minute load average of the machine (/proc/loadavg; NaN when unknown).
-double load_average_1min() {
-  std::ifstream f("/proc/loadavg");
-  double load = std::numeric_limits<double>::quiet_NaN();
-  f >> load;
-  return load;
-}
-
-nlohmann::json read_json(const std::string& path) {
+/// The steps of a track run's tracking_error.csv (written by `earol sim`); empty when the file
+/// is missing (a failed run). Throws on a malformed line, naming the file and the line.
+std::vector<yaw::TrackingStep> read_tracking_steps(const std::string& path) {
+  std::vector<yaw::TrackingStep> steps;
   std::ifstream f(path);
-  EAROL_CHECK(f.good(), "cannot read '" << path << "' (see the run's log.txt next to it)");
-  nlohmann::json j;
-  try {
-    f >> j;
-  } catch (const std::exception& e) {
-    throw Error("malformed JSON '" + path + "': " + e.what());
-  }
-  return j;
-}
-
-double number_or_nan(const nlohmann::json& j, const char* key) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::numeric_limits<double>::quiet_NaN();
-}
-
-/// Mean, sample standard deviation and the values (finite ones only) of one item.
-struct Stat {
-  double mean = std::numeric_limits<double>::quiet_NaN();
-  double std = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> values;
-  int missing = 0;  ///< non-finite values left out (failed or incomparable runs)
-};
-
-Stat stat_of(const std::vector<double>& values) {
-  Stat s;
-  for (double v : values) {
-    if (std::isfinite(v)) {
-      s.values.push_back(v);
-    } else {
-      ++s.missing;
+  if (!f) return steps;
+  std::string line;
+  std::getline(f, line);  // header
+  int n = 1;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty()) continue;
+    yaw::TrackingStep s;
+    int sight = 0, track = 0;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%d,%d", &s.t_s, &s.angle_deg, &sight, &track) != 4) {
+      throw Error(path + ":" + std::to_string(n) + ": expected t_s,angle_off_center_deg,line_of_sight,true_track");
     }
+    s.line_of_sight = sight != 0;
+    s.true_track = track != 0;
+    steps.push_back(s);
   }
-  if (s.values.empty()) return s;
-  double sum = 0.0;
-  for (double v : s.values) sum += v;
-  s.mean = sum / static_cast<double>(s.values.size());
-  double ss = 0.0;
-  for (double v : s.values) ss += (v - s.mean) * (v - s.mean);
-  s.std = s.values.size() > 1 ? std::sqrt(ss / static_cast<double>(s.values.size() - 1)) : 0.0;
-  return s;
-}
-
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
-nlohmann::json stat_json(const Stat& s) {
-  return {{"mean", finite_or_null(s.mean)}, {"std", finite_or_null(s.std)}, {"n", s.values.size()},
-          {"missing", s.missing}, {"values", s.values}};
-}
-
-std::string pm(const Stat& s, int decimals) {
-  if (!std::isfinite(s.mean)) return "n/a";
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%.*f ± %.*f", decimals, s.mean, decimals, s.std);
-  std::string out = buf;
-  if (s.missing > 0) out += " (" + std::to_string(s.missing) + " left out)";
-  return out;
-}
-
-/// Relative reduction of `ours` vs `baseline` [%]: 100 (1 − ours / baseline).
-double reduction_pct(double ours, double baseline) {
-  if (!std::isfinite(ours) || !std::isfinite(baseline) || baseline <= 0.0) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  return 100.0 * (1.0 - ours / baseline);
+  return steps;
 }
 
 /// Map accuracy: distances of the exported map points to the true surfaces of the world.
@@ -462,7 +273,7 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
           j.kind = "track";
           j.cost = kCostTrack;
           j.dir = out + "/runs/" + j.name;
-          j.command = "sim --world maze --mission track --yaw " + y + " --seed " + std::to_string(s) +
+          j.command = "sim --world maze --mission track --fixed-route --yaw " + y + " --seed " + std::to_string(s) +
                       " --out " + quote(j.dir) + " --no-plots" + (o->quick ? " --max-time 15" : "");
           jobs.push_back(j);
         }
@@ -490,7 +301,7 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
           jobs.push_back(j);
         }
       }
-      run_jobs(jobs, exe, o->jobs, o->reuse);
+      run_jobs(jobs, exe, o->jobs, o->reuse, "bench paper");
       const double runs_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       std::vector<std::string> failed_runs;
       for (const Job& j : jobs) {
@@ -556,9 +367,11 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       for (std::uint64_t s : seeds) {
         const nlohmann::json p = json_or_empty(out + "/runs/" + track_name("perception", s) + "/summary.json");
         const nlohmann::json d = json_or_empty(out + "/runs/" + track_name("differential", s) + "/summary.json");
-        for (const char* k : {"tracking_cumulative_deg", "tracking_max_deg", "tracking_t_sum", "tracking_mean_deg",
-                              "tracking_visible_pct", "ring_detected_pct", "final_global_entropy_bits",
-                              "mean_global_entropy_bits", "ate_rmse_m", "z_drift_max_m", "collisions"}) {
+        for (const char* k : {"tracking_visible_pct", "ring_detected_pct", "detection_precision_pct",
+                              "detection_recall_pct", "phantom_tracks_confirmed", "acquire_latency_s",
+                              "final_global_entropy_bits", "mean_global_entropy_bits", "final_observable_entropy_bits",
+                              "mean_observable_entropy_bits", "entropy_observable_cells", "entropy_new_observed_cells",
+                              "ate_rmse_m", "z_drift_max_m", "collisions"}) {
           tr[std::string(k) + "_perception"].push_back(number_or_nan(p, k));
           tr[std::string(k) + "_differential"].push_back(number_or_nan(d, k));
         }
@@ -566,21 +379,40 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
           tr[std::string("success_") + (pair == &p ? "perception" : "differential")].push_back(
               pair->contains("success") ? ((*pair)["success"].get<bool>() ? 1.0 : 0.0) : std::nan(""));
         }
-        // Per-seed reductions vs the differential baseline (same seed, same route), only when
-        // both runs completed the route: a run stuck until the time limit sums its error over
-        // a different (longer) task and would make the comparison meaningless.
-        // (--quick cuts both runs at the same time, so they stay comparable.)
-        const bool both = o->quick || (p.value("success", false) && d.value("success", false));
+        // Both runs fly the same fixed route at the same times with the target moving the same
+        // way, so they are counted over the same window: from the first true acquisition of
+        // either run, over the steps with the ring in line of sight within the modelled range.
+        const std::vector<yaw::TrackingStep> sp = read_tracking_steps(out + "/runs/" + track_name("perception", s) + "/tracking_error.csv");
+        const std::vector<yaw::TrackingStep> sd = read_tracking_steps(out + "/runs/" + track_name("differential", s) + "/tracking_error.csv");
+        const double t_acq = std::fmin(yaw::first_true_track_s(sp), yaw::first_true_track_s(sd));  // fmin ignores one NaN
+        const yaw::WindowedTracking wp = yaw::windowed_tracking(sp, t_acq, kTrackingDeadZoneDeg);
+        const yaw::WindowedTracking wd = yaw::windowed_tracking(sd, t_acq, kTrackingDeadZoneDeg);
+        const bool acquired = std::isfinite(t_acq);
+        auto windowed = [acquired](double v) { return acquired ? v : std::numeric_limits<double>::quiet_NaN(); };
+        tr["first_true_acquisition_s"].push_back(windowed(t_acq));
+        for (const auto& [mode, w] : {std::pair<const char*, const yaw::WindowedTracking*>{"perception", &wp},
+                                      std::pair<const char*, const yaw::WindowedTracking*>{"differential", &wd}}) {
+          tr[std::string("tracking_cumulative_deg_") + mode].push_back(windowed(w->cumulative_deg));
+          tr[std::string("tracking_max_deg_") + mode].push_back(windowed(w->max_deg));
+          tr[std::string("tracking_t_sum_") + mode].push_back(windowed(w->t_sum));
+          tr[std::string("tracking_mean_deg_") + mode].push_back(windowed(w->mean_deg));
+          tr[std::string("tracking_line_of_sight_pct_") + mode].push_back(windowed(w->line_of_sight_pct));
+          tr[std::string("tracking_counted_steps_") + mode].push_back(windowed(static_cast<double>(w->counted_steps)));
+        }
+        // Per-seed reductions vs the differential baseline, only when both runs completed the
+        // route and the target was acquired (--quick cuts both runs at the same time).
+        const bool both = acquired && (o->quick || (p.value("success", false) && d.value("success", false)));
         if (!both) incomparable_seeds.push_back(s);
         auto only_both = [both](double v) { return both ? v : std::numeric_limits<double>::quiet_NaN(); };
-        tr["cumulative_reduction_pct"].push_back(only_both(
-            reduction_pct(number_or_nan(p, "tracking_cumulative_deg"), number_or_nan(d, "tracking_cumulative_deg"))));
-        tr["max_reduction_pct"].push_back(only_both(reduction_pct(number_or_nan(p, "tracking_max_deg"), number_or_nan(d, "tracking_max_deg"))));
-        tr["t_sum_reduction_pct"].push_back(only_both(reduction_pct(number_or_nan(p, "tracking_t_sum"), number_or_nan(d, "tracking_t_sum"))));
-        tr["entropy_improvement_final_pct"].push_back(only_both(
-            reduction_pct(number_or_nan(p, "final_global_entropy_bits"), number_or_nan(d, "final_global_entropy_bits"))));
-        tr["entropy_improvement_mean_pct"].push_back(only_both(
-            reduction_pct(number_or_nan(p, "mean_global_entropy_bits"), number_or_nan(d, "mean_global_entropy_bits"))));
+        tr["cumulative_reduction_pct"].push_back(only_both(reduction_pct(wp.cumulative_deg, wd.cumulative_deg)));
+        tr["max_reduction_pct"].push_back(only_both(reduction_pct(wp.max_deg, wd.max_deg)));
+        tr["t_sum_reduction_pct"].push_back(only_both(reduction_pct(wp.t_sum, wd.t_sum)));
+        tr["entropy_improvement_final_pct"].push_back(only_both(reduction_pct(
+            number_or_nan(p, "final_observable_entropy_bits"), number_or_nan(d, "final_observable_entropy_bits"))));
+        tr["entropy_improvement_mean_pct"].push_back(only_both(reduction_pct(
+            number_or_nan(p, "mean_observable_entropy_bits"), number_or_nan(d, "mean_observable_entropy_bits"))));
+        tr["entropy_improvement_whole_grid_final_pct"].push_back(only_both(reduction_pct(
+            number_or_nan(p, "final_global_entropy_bits"), number_or_nan(d, "final_global_entropy_bits"))));
       }
       std::map<std::string, Stat> ts;
       nlohmann::json tracking = nlohmann::json::object();
@@ -597,6 +429,17 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       results["entropy_improvement_pct"] = finite_or_null(ts["entropy_improvement_final_pct"].mean);
       results["max_angle_off_center_deg_perception"] = finite_or_null(ts["tracking_max_deg_perception"].mean);
       results["max_angle_off_center_deg_differential"] = finite_or_null(ts["tracking_max_deg_differential"].mean);
+      results["tracking_line_of_sight_pct"] = finite_or_null(ts["tracking_line_of_sight_pct_perception"].mean);
+      results["entropy_observable_cells"] = finite_or_null(ts["entropy_observable_cells_perception"].mean);
+      {
+        long positive = 0, seeds_compared = 0;
+        for (double v : tr["cumulative_reduction_pct"]) {
+          if (std::isfinite(v)) ++seeds_compared;
+          if (std::isfinite(v) && v > 0.0) ++positive;
+        }
+        results["tracking_seeds_positive_reduction"] = positive;
+        results["tracking_seeds_compared"] = seeds_compared;
+      }
       results["z_drift_max_m_tilted_earol"] = finite_or_null(loc_z["tilted_earol"].mean);
       results["z_drift_max_m_upright_baseline"] = finite_or_null(loc_z["upright_baseline"].mean);
       results["outdoor_map_error_median_m"] = finite_or_null(map_err.mean);
@@ -609,9 +452,12 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
                           {"z_drift", "near zero (tilted EAROL)"},
                           {"outdoor_map_error_median_m_goal", PaperFigures::kOutdoorMapErrorGoalM}};
       results["definitions"] = {
-          {"tracking_cumulative_reduction_pct", "per seed 100(1 - Σ angle_perception / Σ angle_differential), angle = target off the body forward axis per 50 Hz control step while flying the route; mean over seeds"},
-          {"tracking_max_reduction_pct", "per seed 100(1 - max angle_perception / max angle_differential); mean over seeds"},
-          {"entropy_improvement_pct", "per seed relative reduction of the final global map entropy (fixed 0.2 m global grid, no attenuation, unknown = 1 bit) vs differential yaw; mean over seeds. The reduction of the run-mean entropy is items.tracking.entropy_improvement_mean_pct"},
+          {"tracking_cumulative_reduction_pct", "per seed 100(1 - Σ angle_perception / Σ angle_differential), angle = horizontal bearing of the true ring off the body forward axis (true pose) per 50 Hz control step; both runs fly the same fixed route at the same times and are counted over the same steps: from the first true acquisition of either run (reported track within 1 m of the ring), over the steps with the ring in line of sight of the sensor (ray cast against the true static world) and within the detector's modelled range; mean over seeds"},
+          {"tracking_max_reduction_pct", "per seed 100(1 - max angle_perception / max angle_differential) over the same window; mean over seeds"},
+          {"max_angle_off_center_deg_perception", "mean over seeds of the largest angle over the window"},
+          {"tracking_line_of_sight_pct", "steps counted / steps from the first true acquisition on, perception runs; mean over seeds"},
+          {"entropy_improvement_pct", "per seed relative reduction of the final entropy Σ H(p) (unknown = 1 bit, no attenuation) over the cells of the fixed 0.2 m global grid that some yaw could observe along the route (above the ground, below the crop, within the LiDAR's range and in line of sight of a route point in the true world) vs differential yaw; mean over seeds. Run-mean: items.tracking.entropy_improvement_mean_pct; over the whole grid: items.tracking.entropy_improvement_whole_grid_final_pct"},
+          {"entropy_observable_cells", "number of those cells (mean over seeds; the route is the same for every seed)"},
           {"z_drift_max_m", "max |z_est - z_true| after SE(3)-free alignment of io::evaluate_trajectory; roofless maze, returns above 1.5 m removed"},
           {"outdoor_map_error_median_m", "median |signed distance| of the exported LIO map points to the simulator world's static true surfaces (ground and primitives, exact closed-form distances); the moving target is not a surface of the map, so points of its trail count with their distance to the static surfaces (items.outdoor.map_points_moving_target_pct, and map_error_median_incl_moving_target_m with the target's surfaces over the whole flight as true surfaces too); mean over seeds"}};
       // Nothing here depends on the machine, its load or --jobs: the same seeds give the same
@@ -751,37 +597,53 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
             "points it leaves in the map count as errors (the trail row gives their share).\n\n";
       md << "![outdoor](figures/fig4_outdoor.png)\n\n";
 
-      md << "## 3. Dynamic target tracking (maze, same route, α = 0.3, β = 0.6, γ = 0.1)\n\n"
+      md << "## 3. Dynamic target tracking (maze, one fixed route, α = 0.3, β = 0.6, γ = 0.1)\n\n"
             "| figure | perception-aware | differential | reduction [%] |\n|---|---|---|---|\n";
       md << "| cumulative angle off FOV centre [deg·steps] | " << pm(ts["tracking_cumulative_deg_perception"], 0) << " | "
          << pm(ts["tracking_cumulative_deg_differential"], 0) << " | " << pm(cr, 1) << " |\n";
       md << "| maximum angle off FOV centre [deg] | " << pm(mp, 1) << " | " << pm(mdf, 1) << " | " << pm(mr, 1) << " |\n";
-      md << "| Σ T(ψ) = Σ (angle/π)² | " << pm(ts["tracking_t_sum_perception"], 1) << " | "
+      md << "| Σ T(ψ) with the 10° dead zone | " << pm(ts["tracking_t_sum_perception"], 1) << " | "
          << pm(ts["tracking_t_sum_differential"], 1) << " | " << pm(ts["t_sum_reduction_pct"], 1) << " |\n";
       md << "| mean angle off FOV centre [deg] | " << pm(ts["tracking_mean_deg_perception"], 1) << " | "
          << pm(ts["tracking_mean_deg_differential"], 1) << " | |\n";
-      md << "| control steps the tilted MID360 sees the target [%] | " << pm(ts["tracking_visible_pct_perception"], 1) << " | "
+      md << "| steps counted (line of sight, in range) | " << pm(ts["tracking_counted_steps_perception"], 0) << " | "
+         << pm(ts["tracking_counted_steps_differential"], 0) << " | |\n";
+      md << "| line-of-sight share after acquisition [%] | " << pm(ts["tracking_line_of_sight_pct_perception"], 1) << " | "
+         << pm(ts["tracking_line_of_sight_pct_differential"], 1) << " | |\n";
+      md << "| of those steps, the tilted MID360 sees the target [%] | " << pm(ts["tracking_visible_pct_perception"], 1) << " | "
          << pm(ts["tracking_visible_pct_differential"], 1) << " | |\n";
-      md << "| LiDAR frames with the ring detected [%] | " << pm(ts["ring_detected_pct_perception"], 1) << " | "
-         << pm(ts["ring_detected_pct_differential"], 1) << " | |\n";
-      md << "| final global entropy [bit] | " << pm(ts["final_global_entropy_bits_perception"], 0) << " | "
-         << pm(ts["final_global_entropy_bits_differential"], 0) << " | " << pm(er, 2) << " |\n";
-      md << "| run-mean global entropy [bit] | " << pm(ts["mean_global_entropy_bits_perception"], 0) << " | "
-         << pm(ts["mean_global_entropy_bits_differential"], 0) << " | " << pm(ts["entropy_improvement_mean_pct"], 2) << " |\n";
+      md << "| first true acquisition (either run) [s] | " << pm(ts["first_true_acquisition_s"], 2) << " | | |\n";
+      md << "| detection precision [%] | " << pm(ts["detection_precision_pct_perception"], 1) << " | "
+         << pm(ts["detection_precision_pct_differential"], 1) << " | |\n";
+      md << "| detection recall [%] | " << pm(ts["detection_recall_pct_perception"], 1) << " | "
+         << pm(ts["detection_recall_pct_differential"], 1) << " | |\n";
+      md << "| phantom tracks confirmed | " << pm(ts["phantom_tracks_confirmed_perception"], 2) << " | "
+         << pm(ts["phantom_tracks_confirmed_differential"], 2) << " | |\n";
+      md << "| final entropy of the observable cells [bit] | " << pm(ts["final_observable_entropy_bits_perception"], 0) << " | "
+         << pm(ts["final_observable_entropy_bits_differential"], 0) << " | " << pm(er, 2) << " |\n";
+      md << "| run-mean entropy of the observable cells [bit] | " << pm(ts["mean_observable_entropy_bits_perception"], 0) << " | "
+         << pm(ts["mean_observable_entropy_bits_differential"], 0) << " | " << pm(ts["entropy_improvement_mean_pct"], 2) << " |\n";
+      md << "| observable cells / newly observed | " << pm(ts["entropy_observable_cells_perception"], 0) << " / "
+         << pm(ts["entropy_new_observed_cells_perception"], 0) << " | " << pm(ts["entropy_observable_cells_differential"], 0)
+         << " / " << pm(ts["entropy_new_observed_cells_differential"], 0) << " | |\n";
+      md << "| final entropy of the whole grid [bit] | " << pm(ts["final_global_entropy_bits_perception"], 0) << " | "
+         << pm(ts["final_global_entropy_bits_differential"], 0) << " | " << pm(ts["entropy_improvement_whole_grid_final_pct"], 2) << " |\n";
       md << "| missions completed | " << pm(ts["success_perception"], 2) << " | " << pm(ts["success_differential"], 2) << " | |\n";
       md << "| ATE RMSE [m] | " << pm(ts["ate_rmse_m_perception"], 3) << " | " << pm(ts["ate_rmse_m_differential"], 3) << " | |\n\n";
-      md << "Definitions (PAPER-NOTES): the angle is the target's horizontal bearing off the body's forward "
-            "axis on the true pose, every 50 Hz control step while the route is flown; reductions are per "
-            "seed against the differential run of the same seed, then averaged. The global entropy is "
-            "Σ H(p) over a fixed 0.2 m grid covering the whole world (unknown cells = 1 bit, no e^(−R) "
-            "attenuation), so the never-observed part of the world dilutes the relative figure; both the "
-            "final and the run-mean reductions are given. Only the yaw differs between the two runs of a "
-            "seed, but the closed loop replans on the maps it builds, so the routes can differ by a few cm.\n\n"
+      md << "Definitions (PAPER-NOTES): the route through the mission goals is planned once on the true world "
+            "and flown as the same position reference at the same times in both runs (odometry in the loop); "
+            "only the yaw source differs, and the target vehicle moves the same way in time. The angle is the "
+            "true ring's horizontal bearing off the body's forward axis on the true pose, every 50 Hz control "
+            "step; both runs of a seed are counted over the same steps: from the first true acquisition of "
+            "either run, where the ring is in line of sight of the sensor (a ray cast against the true world) "
+            "and within the detector's modelled range. Reductions are per seed, then averaged. The entropy is "
+            "Σ H(p) over the cells of the fixed 0.2 m global grid that some yaw could observe along the route "
+            "(unknown = 1 bit, no e^(−R) attenuation); the whole grid's figure is given for comparison.\n\n"
             "![entropy over steps](figures/fig5_entropy.png)\n\n![entropy images](figures/fig5_entropy_images.png)\n\n"
             "![tracking error](figures/fig6_tracking_error.png)\n\n";
       if (!incomparable_seeds.empty()) {
         md << "Seeds left out of the reductions because one of the two runs did not complete the route "
-              "(time limit or failsafe):";
+              "(time limit or failsafe) or neither run acquired the target:";
         for (std::uint64_t sd : incomparable_seeds) md << " " << sd;
         md << ". Their raw figures are still in the per-mode rows above and in results.json.\n\n";
       }
@@ -789,15 +651,14 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
       std::vector<std::string> notes;
       if (!(std::isfinite(cr.mean) && cr.mean >= 60.0) || !(std::isfinite(mr.mean) && mr.mean >= 50.0)) {
         notes.push_back("Tracking: the perception-aware yaw does not reduce the tracking error as much as in the paper "
-                        "(cumulative " + pm(cr, 1) + " % vs 81 %, maximum " + pm(mr, 1) + " % vs 73 %). The yaw planner "
-                        "can only track what the ring tracker reports: the ring was detected in " +
-                        pm(ts["ring_detected_pct_perception"], 1) + " % of LiDAR frames; without a track the entropy term "
-                        "steers the yaw.");
+                        "(cumulative " + pm(cr, 1) + " % vs 81 %, maximum " + pm(mr, 1) + " % vs 73 %). Detection "
+                        "recall on the perception runs was " + pm(ts["detection_recall_pct_perception"], 1) +
+                        " % with " + pm(ts["detection_precision_pct_perception"], 1) + " % precision; without a "
+                        "confirmed track the entropy term steers the yaw.");
       }
       if (!(std::isfinite(er.mean) && er.mean >= 11.0)) {
-        notes.push_back("Perception: the final global entropy differs by " + pm(er, 2) + " % instead of 22 %. On a fixed "
-                        "grid over the whole world the cells the route never comes near dominate the sum; the paper's "
-                        "figure is not defined precisely enough to say which area it summed over.");
+        notes.push_back("Perception: the final entropy of the observable cells differs by " + pm(er, 2) +
+                        " % instead of 22 % (benchmarks/RESULTS.md discusses why).");
       }
       if (!(std::isfinite(mp.mean) && mp.mean <= 32.0)) notes.push_back("The target strays more than 32° off the FOV centre with the perception-aware yaw (" + pm(mp, 1) + "°).");
       if (!(std::isfinite(mdf.mean) && mdf.mean > 120.0)) notes.push_back("The differential yaw keeps the target within 120° (" + pm(mdf, 1) + "°): the route geometry differs from the paper's.");

@@ -55,11 +55,34 @@ nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s
     j["tracking_t_sum"] = s.tracking_t_sum;
     j["tracking_steps"] = s.tracking_steps;
     j["tracking_visible_pct"] = s.tracking_visible_pct;
+    j["tracking_line_of_sight_pct"] = s.tracking_line_of_sight_pct;
     j["ring_detected_pct"] = s.ring_detected_pct;
     j["ring_false_detection_pct"] = s.ring_false_detection_pct;
+    j["with_target"] = cfg.with_target;
+    j["ring_frames_positive"] = s.ring_frames_positive;
+    j["ring_frames_detected"] = s.ring_frames_detected;
+    j["ring_detections_true"] = s.ring_detections_true;
+    j["ring_detections_total"] = s.ring_detections_total;
+    j["detection_precision_pct"] =
+        s.ring_detections_total > 0 ? nlohmann::json(100.0 * s.ring_detections_true / s.ring_detections_total) : nlohmann::json();
+    j["detection_recall_pct"] =
+        s.ring_frames_positive > 0 ? nlohmann::json(100.0 * s.ring_frames_detected / s.ring_frames_positive) : nlohmann::json();
+    j["tracks_confirmed"] = s.tracks_confirmed;
+    j["phantom_tracks_confirmed"] = s.phantom_tracks_confirmed;
+    auto time_or_null = [](double t) { return t >= 0.0 ? nlohmann::json(t) : nlohmann::json(); };
+    j["first_line_of_sight_s"] = time_or_null(s.first_line_of_sight_s);
+    j["first_true_track_s"] = time_or_null(s.first_true_track_s);
+    j["acquire_latency_s"] = time_or_null(s.acquire_latency_s);
   }
+  j["fixed_route"] = cfg.fixed_route;
   j["final_global_entropy_bits"] = s.final_global_entropy_bits;
   j["mean_global_entropy_bits"] = s.mean_global_entropy_bits;
+  if (cfg.fixed_route) {
+    j["entropy_observable_cells"] = s.entropy_observable_cells;
+    j["entropy_new_observed_cells"] = s.entropy_new_observed_cells;
+    j["final_observable_entropy_bits"] = s.final_observable_entropy_bits;
+    j["mean_observable_entropy_bits"] = s.mean_observable_entropy_bits;
+  }
   // Injected failures and what the stack saw of them (the reactions are in "events").
   j["failure_injection"] = {
       {"lidar_dropout_at_s", cfg.lidar_dropout_at_s >= 0.0 ? nlohmann::json(cfg.lidar_dropout_at_s) : nlohmann::json()},
@@ -93,6 +116,19 @@ void write_series(const std::string& path, const std::vector<double>& t, const s
   if (!f) throw Error("cannot write '" + path + "'");
   std::fprintf(f, "%s\n", header);
   for (std::size_t i = 0; i < t.size() && i < v.size(); ++i) std::fprintf(f, "%.3f,%.6f\n", t[i], v[i]);
+  std::fclose(f);
+}
+
+/// Per control step: the target's angle off the FOV centre, whether it was in line of sight
+/// within the detector's modelled range, and whether the reported track was the target.
+void write_tracking_series(const std::string& path, const FlightLog& log) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error("cannot write '" + path + "'");
+  std::fprintf(f, "t_s,angle_off_center_deg,line_of_sight,true_track\n");
+  for (std::size_t i = 0; i < log.tracking_t_s.size(); ++i) {
+    std::fprintf(f, "%.3f,%.6f,%d,%d\n", log.tracking_t_s[i], log.tracking_angle_deg[i],
+                 static_cast<int>(log.tracking_line_of_sight[i]), static_cast<int>(log.tracking_true_track[i]));
+  }
   std::fclose(f);
 }
 
@@ -146,9 +182,15 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--goal-in-known-free", *known_free,
                   "on | off | auto: local goal only in observed space (auto: on except outdoor)")
       ->capture_default_str();
+  cmd->add_flag("--fixed-route", cfg->fixed_route,
+                "plan the route once on the true world and fly it as a fixed reference (the paper's tracking experiment)");
+  cmd->add_option("--route-start", cfg->route_start_s, "with --fixed-route: time the route starts [s]")->capture_default_str();
+  auto no_target = std::make_shared<bool>(false);
+  cmd->add_flag("--no-target", *no_target, "track mission without the target vehicle (phantom-track count)");
   cmd->add_flag("--no-plots", *no_plots, "skip the PNG plots");
-  cmd->callback([&runner, cfg, out, platform, no_plots, known_free] {
-    runner.run = [cfg, out, platform, no_plots, known_free] {
+  cmd->callback([&runner, cfg, out, platform, no_plots, known_free, no_target] {
+    runner.run = [cfg, out, platform, no_plots, known_free, no_target] {
+      cfg->with_target = !*no_target;
       if (!platform->empty()) cfg->vehicle = io::load_vehicle_config(*platform);
       if (cfg->world == "outdoor" && cfg->cruise_speed_mps == FlightStackConfig{}.cruise_speed_mps) {
         cfg->cruise_speed_mps = 2.0;  // per-world default: the 60 m site is flown faster
@@ -170,8 +212,12 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
       io::write_tum(dir + "trajectory_estimated.tum", log.estimated);
       io::write_tum(dir + "trajectory_true.tum", log.ground_truth);
       if (!log.map_points_world.empty()) io::write_pcd(dir + "map.pcd", log.map_points_world);
-      write_series(dir + "tracking_error.csv", log.tracking_t_s, log.tracking_angle_deg, "t_s,angle_off_center_deg");
+      write_tracking_series(dir + "tracking_error.csv", log);
       write_series(dir + "global_entropy.csv", log.entropy_t_s, log.global_entropy_bits, "t_s,global_entropy_bits");
+      if (!log.observable_entropy_bits.empty()) {
+        write_series(dir + "observable_entropy.csv", log.entropy_t_s, log.observable_entropy_bits,
+                     "t_s,observable_entropy_bits");
+      }
       {
         std::FILE* f = std::fopen((dir + "goals.csv").c_str(), "w");
         if (f) {

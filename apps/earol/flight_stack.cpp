@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "earol/core/math.hpp"
@@ -19,6 +20,7 @@
 #include "earol/nmpc/flight_fsm.hpp"
 #include "earol/nmpc/geometric_controller.hpp"
 #include "earol/nmpc/nmpc_controller.hpp"
+#include "earol/sim/builtin_targets.hpp"
 #include "earol/sim/imu_sim.hpp"
 #include "earol/sim/mid360.hpp"
 #include "earol/sim/quadrotor.hpp"
@@ -28,7 +30,7 @@
 #include "earol/tracking/ring_tracker.hpp"
 #include "earol/traj/front_end.hpp"
 #include "earol/traj/optimizer.hpp"
-#include "earol/yaw/entropy_map_source.hpp"
+#include "earol/yaw/mount_entropy_source.hpp"
 #include "earol/yaw/tracking_metrics.hpp"
 #include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
@@ -49,6 +51,8 @@ void FlightStackConfig::validate() const {
   EAROL_CHECK(max_time_s > rest_s, "max_time_s must exceed rest_s");
   EAROL_CHECK(lidar_dropout_s > 0.0 && imu_gap_s > 0.0, "injected failure lengths must be positive");
   EAROL_CHECK(lidar_timeout_s > 0.0, "lidar_timeout_s must be positive, got " << lidar_timeout_s);
+  EAROL_CHECK(!fixed_route || route_start_s > rest_s + 3.0,
+              "route_start_s must leave the take-off at least 3 s after rest_s, got " << route_start_s);
   vehicle.validate();
 }
 
@@ -85,13 +89,15 @@ std::vector<Eigen::Vector3d> mission_goals(const sim::World& world, const std::s
   if (name == "maze") {
     const double z = 1.0;
     if (mission == "track") {
-      // East along the corridor, then north towards the ground vehicle's lane.
+      // East along the corridor, then north through the east room (the target follows).
       return {{15.5, 0.8, z}, {15.6, 8.2, z}};
     }
     return {{15.5, 0.8, z}, {15.5, 10.5, z}, {10.5, 10.5, z}, {10.5, 3.0, z}, {7.0, 3.0, z}};
   }
   if (name == "outdoor") {
     const double z = 2.0;
+    // Track: along the lane south of the open-air maze where the site's ground vehicle loops.
+    if (mission == "track") return {{-10.0, -9.5, z}, {10.0, -9.5, z}};
     return {{24, -24, z}, {24, 24, z}, {-24, 24, z}, {-24, -22, z}};
   }
   if (name == "open_field") {
@@ -101,15 +107,39 @@ std::vector<Eigen::Vector3d> mission_goals(const sim::World& world, const std::s
   throw Error("earol sim: no mission goals for world '" + name + "'");
 }
 
-/// The ground vehicle of the `track` mission: a lane north of the drone's route.
-sim::GroundTarget make_target(const sim::World& world, std::uint64_t seed) {
-  sim::TargetConfig tc;
-  tc.speed_mps = 0.8 + 0.05 * static_cast<double>(seed % 5);
-  if (world.info().name == "maze") {
-    return sim::GroundTarget({{10.6, 9.9}, {16.2, 9.9}, {16.2, 10.7}, {10.6, 10.7}}, tc);
+/// The heading the drone rests at before take-off: the world's, except on the maze's track
+/// mission, where it faces the target vehicle parked beside it in the start bay (north), as an
+/// operator sets a drone down facing what it is to follow.
+double mission_start_yaw_rad(const sim::World& world, const std::string& mission) {
+  if (world.info().name == "maze" && mission == "track") return 0.5 * kPi;
+  return world.info().start_yaw_rad;
+}
+
+/// The ground vehicle of the `track` mission.
+///  - maze (the paper's tracking experiment, PAPER-NOTES "Tracking experiment"): parked in the
+///    start bay 1.8 m in front of the drone (mission_start_yaw_rad), it sets off 1 s after the
+///    drone's route starts and follows it down the corridor at 0.8–1.0 m/s (seed): beside the
+///    drone's direction of travel at first, behind it for the rest of the route, so that the
+///    drone must turn away from its direction of travel to keep the ring in view. The ring's axis is turned 45° off the vehicle's lateral
+///    axis, so that from behind it shows an ellipse instead of its edge and its 1 m diameter
+///    spans 0.71 m across the 1.6 m corridor;
+///  - outdoor: the site's own ground vehicle (looping south of the open-air maze).
+sim::GroundTarget make_target(const sim::World& world, std::uint64_t seed, double route_start_s) {
+  const std::string& name = world.info().name;
+  if (name == "maze") {
+    sim::TargetConfig tc;
+    tc.speed_mps = 0.8 + 0.05 * static_cast<double>(seed % 5);
+    tc.start_delay_s = route_start_s + 1.0;
+    tc.ring_yaw_rad = 0.25 * kPi;
+    // Out along y = 0.75 and back along y = 0.85: the ring keeps ≥ 0.1 m off the corridor's
+    // pilasters, pipe and door frames.
+    return sim::GroundTarget({{1.0, 2.6}, {1.0, 1.3}, {2.2, 0.75}, {12.4, 0.75}, {12.7, 0.8}, {12.4, 0.85},
+                              {2.2, 0.85}, {1.3, 1.4}},
+                             tc);
   }
+  if (const std::optional<sim::GroundTarget> own = sim::builtin_moving_target(name)) return *own;
   const Eigen::Vector3d s = world.info().start_p_world;
-  return sim::GroundTarget::random_loop(Eigen::Vector2d(s.x() + 8.0, s.y() + 8.0), 4.0, seed, tc);
+  return sim::GroundTarget::random_loop(Eigen::Vector2d(s.x() + 8.0, s.y() + 8.0), 4.0, seed, sim::TargetConfig{});
 }
 
 /// The odometry's configuration: the one `earol lio` and `bench localization` run (earol
@@ -173,6 +203,88 @@ traj::KinematicState traj_state(const Eigen::Vector3d& p, const Eigen::Vector3d&
   s.v_world = v;
   s.a_world = a;
   return s;
+}
+
+/// The fixed route of the tracking experiment (FlightStackConfig::fixed_route): through the
+/// mission goals from the take-off point, planned once by MINCO on the true static world (the
+/// experimenter's map) with inner waypoints about 1 m apart at the cruise speed, starting and
+/// ending at rest. Throws earol::Error when the optimizer fails (nothing is flown then).
+Trajectory plan_fixed_route(const sim::World& static_world, const Eigen::Vector3d& takeoff_world,
+                            const std::vector<Eigen::Vector3d>& goals,
+                            const traj::TrajectoryOptimizer& planner, double speed_mps) {
+  std::vector<Eigen::Vector3d> corners{takeoff_world};
+  corners.insert(corners.end(), goals.begin(), goals.end());
+  std::vector<Eigen::Vector3d> inner;
+  std::vector<double> durations;
+  Eigen::Vector3d last = takeoff_world;
+  for (std::size_t c = 1; c < corners.size(); ++c) {
+    const Eigen::Vector3d a = corners[c - 1], b = corners[c];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 1.0)));
+    for (int k = 1; k <= n; ++k) {
+      const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(k) / n);
+      durations.push_back((q - last).norm() / speed_mps);
+      if (!(c + 1 == corners.size() && k == n)) inner.push_back(q);
+      last = q;
+    }
+  }
+  // Starting from and stopping at rest takes longer than cruising: the first and last pieces
+  // get the time of a 1.5× longer stretch.
+  durations.front() *= 1.5;
+  durations.back() *= 1.5;
+  Eigen::Matrix3Xd Q(3, static_cast<Eigen::Index>(inner.size()));
+  for (std::size_t i = 0; i < inner.size(); ++i) Q.col(static_cast<Eigen::Index>(i)) = inner[i];
+  const Eigen::VectorXd T = Eigen::Map<const Eigen::VectorXd>(durations.data(), static_cast<Eigen::Index>(durations.size()));
+  const sim::WorldDistanceField field(static_world);
+  traj::KinematicState start, goal;
+  start.p_world = takeoff_world;
+  goal.p_world = goals.back();
+  const traj::PlanResult r = planner.optimize(start, goal, Q, T, &field, true);
+  EAROL_CHECK(r.ok(), "earol sim: the fixed route could not be planned: " << r.message);
+  return r.trajectory;
+}
+
+/// The global grid's cells that some yaw could observe along the route (PAPER-NOTES "22 %
+/// enhancement"): centres above the ground and below `top_z`, within `range_m` of a route
+/// sample (one per metre) and in line of sight of it in the true static world. Cells inside
+/// walls or behind them, above the crop and far from the route stay unknown whatever the yaw,
+/// so they are not counted.
+std::vector<Eigen::Vector3i> observable_cells(const sim::World& static_world, const mapping::OccupancyGrid& grid,
+                                              const Trajectory& route, double ground_z, double top_z,
+                                              double range_m) {
+  std::vector<Eigen::Vector3d> samples;
+  const double step_s = 1.0;  // ≈ 1 m at cruise speed
+  for (double tt = 0.0; tt < route.duration() + step_s; tt += step_s) {
+    const Eigen::Vector3d p = route.position(std::min(tt, route.duration()));
+    if (samples.empty() || (p - samples.back()).norm() > 0.5) samples.push_back(p);
+  }
+  std::vector<Eigen::Vector3i> cells;
+  const Eigen::Vector3i lo = grid.window_min_index(), hi = grid.window_max_index();
+  const double half_diag = 0.5 * std::sqrt(3.0) * grid.resolution();
+  for (int k = lo.z(); k <= hi.z(); ++k) {
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      for (int i = lo.x(); i <= hi.x(); ++i) {
+        const Eigen::Vector3i idx(i, j, k);
+        const Eigen::Vector3d c = grid.cell_center(idx);
+        if (c.z() <= ground_z + 0.5 * grid.resolution() || c.z() > top_z) continue;
+        for (const Eigen::Vector3d& p : samples) {
+          const Eigen::Vector3d d = c - p;
+          const double r = d.norm();
+          if (r > range_m) continue;
+          if (static_world.line_of_sight(p, c, half_diag)) {
+            cells.push_back(idx);
+            break;
+          }
+        }
+      }
+    }
+  }
+  return cells;
+}
+
+/// Binary entropy [bit] of an occupancy probability (unknown = 0.5 → 1 bit).
+double binary_entropy_bits(double p) {
+  if (p <= 0.0 || p >= 1.0) return 0.0;
+  return -(p * std::log2(p) + (1.0 - p) * std::log2(1.0 - p));
 }
 
 /// Angle of the target off the FOV centre (the body's forward axis), horizontally [rad].
@@ -398,11 +510,16 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   };
 
   // --- World, vehicle and sensors (the simulator stands in for the drone) ---
-  sim::World world = sim::World::builtin(cfg.world);
+  // A track mission brings its own target vehicle (with_target) instead of the world's.
+  sim::World world = sim::World::builtin(cfg.world, cfg.mission != "track");
+  // The world without the target vehicle: what the experimenter's map holds (the fixed route,
+  // the observable cells) and what blocks the line of sight to the ring.
+  const sim::World static_world = sim::World::builtin(cfg.world, false);
   std::optional<sim::GroundTarget> target;
-  if (cfg.mission == "track") {
-    target = make_target(world, cfg.seed);
-    target->add_to(world);
+  sim::TargetObjectIds target_ids;
+  if (cfg.mission == "track" && cfg.with_target) {
+    target = make_target(world, cfg.seed, cfg.route_start_s);
+    target_ids = target->add_to(world);
   }
   const sim::WorldInfo& info = world.info();
   const VehicleConfig& vehicle = cfg.vehicle;
@@ -414,7 +531,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   sim::Quadrotor quad(vehicle.platform, qc);
   sim::QuadrotorState s0;
   s0.p_world = Eigen::Vector3d(info.start_p_world.x(), info.start_p_world.y(), ground_z + qc.gear_height_m);
-  s0.R_world_body = so3::rot_z(info.start_yaw_rad);
+  const double start_yaw_rad = mission_start_yaw_rad(world, cfg.mission);
+  s0.R_world_body = so3::rot_z(start_yaw_rad);
   s0.on_ground = true;
   quad.reset(s0);
 
@@ -427,7 +545,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   const Eigen::Isometry3d T_body_lidar = vehicle.lidar.T_body_lidar();
 
   // --- Odometry, maps, tracker, planners, controller, supervisor ---
-  lio::Odometry odometry(lio_config_for(vehicle, info.start_yaw_rad));
+  lio::Odometry odometry(lio_config_for(vehicle, start_yaw_rad));
   const bool use_lio = cfg.estimator == "lio";
   // The odometry starts at its own origin with the configured yaw; the mission frame is the
   // world, in which the drone knows its take-off point (as a real mission is given relative to
@@ -452,15 +570,17 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   mapping::EsdfConfig esdf_cfg;
   esdf_cfg.max_distance_m = 2.0;
   mapping::Esdf esdf(esdf_cfg);
-  mapping::EntropyMap entropy(mapping::EntropyMapConfig{});
-  yaw::EntropyMapSource entropy_source(entropy.config(), local_cfg.resolution_m);
+  const mapping::EntropyMapConfig entropy_cfg{};  // the paper's 5 m local box, e^{−R} attenuation
 
   // Detections the target cannot be are dropped (maze track seed 1: 132 of 133 detections
   // were clutter): the ring rides at a known height on its vehicle, and its hollow centre lies
   // about a radius (0.485 m) from the nearest surface of the local map.
   tracking::RingDetectorConfig ring_cfg;
-  if (target) {
-    const double ring_z = ground_z + target->config().ring_center_height_m;
+  ring_cfg.sensor = tracking::RingSensorModel::from_lidar(vehicle.lidar);
+  if (cfg.mission == "track") {
+    // The target's nominal ring height (with or without the vehicle in the world).
+    const double ring_height_m = target ? target->config().ring_center_height_m : sim::TargetConfig{}.ring_center_height_m;
+    const double ring_z = ground_z + ring_height_m;
     ring_cfg.center_z_min_m = ring_z - 0.3;
     ring_cfg.center_z_max_m = ring_z + 0.3;
     ring_cfg.min_hole_clearance_m = 0.3;
@@ -483,22 +603,16 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
 
   yaw::Config yaw_cfg;
   yaw_cfg.mode = yaw::yaw_mode_from_string(cfg.yaw_mode == "perception" ? "perception_aware" : cfg.yaw_mode);
-  // Keep the way ahead in view: the azimuths (off the body's forward axis) at which the
-  // mount still covers +5° of elevation, enough to map the altitude band a few metres ahead
-  // (tilted MID360: about ±96°; upright: all round, the term is then inactive). The weight
-  // exceeds α + β, so neither exploration nor tracking turns the sensor off the way ahead.
-  {
-    const yaw::MountVisibility mount(vehicle.lidar);
-    double limit_deg = 0.0;
-    for (int a = 0; a <= 180; ++a) {
-      double lo = 0.0, hi = 0.0;
-      if (mount.body_elevation_band(deg_to_rad(a), lo, hi) && hi >= deg_to_rad(5.0)) limit_deg = a;
-      else break;
-    }
-    yaw_cfg.flight_view_deg = std::max(limit_deg, 45.0);
-    yaw_cfg.flight_view_weight = 1.0;
-  }
+  // The view constraint (yaw::Config::view_*): the foot of the column 1 s ahead on the
+  // trajectory, from the ground up to the flight altitude, stays in the tilted MID360's field
+  // of view; walls stand on the ground, so a wall there is seen. Behind, the mount still sees
+  // the ground a few metres away, so a target behind the vehicle can be kept in view.
+  yaw_cfg.view_ground_z_m = ground_z;
   yaw::YawPlanner yaw_planner(yaw_cfg);
+  // The exploration term through the mount's field of view, from each layer's planned
+  // position (EAROL Eq. (cost), first term), on the local planning grid.
+  const yaw::MountVisibility mount_visibility(vehicle.lidar);
+  const yaw::MountEntropySource entropy_source(local_grid, mount_visibility, entropy_cfg, yaw_cfg);
 
   nmpc::Config ctl_cfg;
   // Deterministic runs: the iteration count bounds the work, not the wall clock (a loaded
@@ -535,9 +649,28 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   const double ceiling_z_m = goals.front().z() + traj_cfg.clearance_m + 0.1;  // virtual ceiling [m]
   traj::PlanResult plan;          // current trajectory of the mission (time base: sim clock)
   bool have_plan = false;
+  // The tracking experiment's fixed route (no replanning) and the cells its entropy counts.
+  std::optional<Trajectory> fixed_route;
+  std::vector<Eigen::Vector3i> observable;
+  if (cfg.fixed_route) {
+    const Eigen::Vector3d takeoff_world(s0.p_world.x(), s0.p_world.y(), goals.front().z());
+    fixed_route = plan_fixed_route(static_world, takeoff_world, goals, planner, cfg.cruise_speed_mps);
+    fixed_route->set_start_time_s(cfg.route_start_s);
+    const double top_z = info.crop_above_m > 0.0 ? ground_z + info.crop_above_m
+                                                 : goals.front().z() + 1.5;
+    observable = observable_cells(static_world, global_grid, *fixed_route, ground_z, top_z,
+                                  vehicle.lidar.max_range_m);
+    summary.entropy_observable_cells = static_cast<long>(observable.size());
+    goal_index = goals.size() - 1;  // the route passes the inner goals by itself
+  }
+  auto observable_entropy = [&]() {
+    double bits = 0.0;
+    for (const Eigen::Vector3i& c : observable) bits += binary_entropy_bits(global_grid.probability_at(c));
+    return bits;
+  };
   bool replan_now = false;        // a new goal: replan at the next control step
   Trajectory hold_traj;           // takeoff / hover / land reference
-  nmpc::YawProfile yaw_profile = nmpc::constant_yaw(info.start_yaw_rad);
+  nmpc::YawProfile yaw_profile = nmpc::constant_yaw(start_yaw_rad);
   yaw::YawPlan yaw_plan;
   bool mission_complete = false, land_requested = false, takeoff_requested = false;
   nmpc::FlightMode last_mode = nmpc::FlightMode::kIdle;
@@ -549,7 +682,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   bool in_collision = false;
   Eigen::Vector3d last_p = quad.state().p_world;
   yaw::TrackingMetrics tracking_metrics;
-  const yaw::MountVisibility mount_visibility(vehicle.lidar);
+  long tracking_steps_after_acquisition = 0;
   int ring_frames = 0, ring_detections = 0, ring_false_detections = 0;
   // Failure injection and its watchdogs (events in the summary).
   double last_lidar_update_s = -1.0;  // end stamp of the last scan the odometry registered
@@ -565,7 +698,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   double last_imu_push_s = -1.0, imu_covered_since_s = 0.0;
   int scans_dropped_no_imu = 0;
   int scans_in_maps = -1;  // odometry.stats().scans_processed when the maps were last fed
-  LidarScan registered_scan;  // the last scan handed to the odometry (its returns feed the maps)
+  LidarScan registered_scan;  // the full frame of the last scan handed to the odometry (feeds the maps)
+  sim::ScanTruth scan_truth, registered_truth;  // labels of the last frame / of registered_scan
   if (use_lio) {
     odometry.set_scan_callback([&](const lio::ScanResult& r, const OdometryState&) {
       if (r.status == lio::ScanResult::Status::kUpdated || r.status == lio::ScanResult::Status::kMapInitialised) {
@@ -574,6 +708,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     });
   }
   TargetEstimate target_estimate;
+  std::set<int> reported_track_ids;  // tracks the tracker has reported so far
 
   PoseBuffer frame_poses;
   frame_poses.clear(0.0);
@@ -640,12 +775,14 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         event(t, "injected: LiDAR dropout ends");
       }
       if (dropout) ++summary.lidar_frames_dropped;
-      LidarScan scan;
+      // The full frame with its labels; the maze's 1.5 m crop starves the odometry only
+      // (PAPER-NOTES "The 1.5 m crop"): the ring detector and the maps see every return.
+      LidarScan full_scan, scan;
       {
         ScopedTimer timer(summary.timing["sim_lidar"]);
         if (!dropout) {
-          scan = lidar.scan(world, [&](double tt) { return frame_poses.at(tt); }, t0,
-                            info.crop_above_m);
+          full_scan = lidar.scan(world, [&](double tt) { return frame_poses.at(tt); }, t0, 0.0, &scan_truth);
+          scan = sim::crop_scan(full_scan, scan_truth, info.crop_above_m);
         }
       }
       frame_poses.clear(t + kSimStepS);
@@ -656,7 +793,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (!dropout && use_lio && imu_covers_scan) {
         ScopedTimer timer(summary.timing["lio_update"]);
         odometry.push_scan(scan);
-        registered_scan = scan;  // processed now or at the next IMU sample, before the next scan
+        registered_scan = full_scan;  // processed now or at the next IMU sample, before the next scan
+        registered_truth = scan_truth;
         const OdometryState after = odometry_in_world();
         if (after.health == OdometryHealth::kDegenerate) ++summary.degenerate_scans;
       }
@@ -688,7 +826,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         origin_world = T_wl.translation();
       } else if (!use_lio) {
         const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
-        for (const LidarPoint& lp : scan.points) {
+        registered_truth = scan_truth;
+        for (const LidarPoint& lp : full_scan.points) {
           if (outside_blind_zone(lp)) scan_world.push_back(T_wl * lp.position());
         }
         origin_world = T_wl.translation();
@@ -699,8 +838,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             ScopedTimer timer(summary.timing["maps_occupancy"]);
             local_grid.recenter(origin_world);
             local_grid.insert_scan(origin_world, scan_world);
-            // A virtual ceiling above the flight band: the cropped LiDAR never sees the wall
-            // tops, so without it the optimizer escapes walls upwards into unknown space.
+            // A virtual ceiling above the flight band: without it the optimizer escapes walls
+            // upwards, over their tops, into space nobody asked it to fly.
             const Eigen::Vector3d wmin = local_grid.window_min_world(), wmax = local_grid.window_max_world();
             local_grid.set_box(Eigen::Vector3d(wmin.x(), wmin.y(), ceiling_z_m),
                                Eigen::Vector3d(wmax.x(), wmax.y(), ceiling_z_m + 0.25),
@@ -711,24 +850,76 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             ScopedTimer timer(summary.timing["maps_esdf"]);
             esdf.update(local_grid);
           }
-          ScopedTimer timer(summary.timing["maps_entropy"]);
-          entropy.update(local_grid, origin_world);
-          entropy_source.clear_tables();
-          entropy_source.add_table(entropy.vehicle_sectors());
         }
-        if (target) {
+        if (cfg.mission == "track") {
           ScopedTimer timer(summary.timing["tracking"]);
-          const auto roi = ring_tracker.region_of_interest(t);
-          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, roi, &esdf);
+          // The whole frame: the tracker's gate only associates (a window around the current
+          // track would keep the true ring out once a phantom is locked).
+          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, std::nullopt, &esdf);
+          // The detector's model of which places it can see now: a track outside the sensor's
+          // field of view or beyond the usable range is neither confirmed nor refuted by a miss.
+          const Eigen::Isometry3d T_world_body_now = use_lio ? odometry_in_world().T_world_body : T_world_body_true;
+          const Eigen::Vector3d fwd_now = T_world_body_now.linear().col(0);
+          const double yaw_now = std::atan2(fwd_now.y(), fwd_now.x());
+          const Eigen::Vector3d p_body_now = T_world_body_now.translation();
+          tracking::FrameContext frame;
+          frame.p_detect = [&](const Eigen::Vector3d& p) {
+            const Eigen::Vector3d rel = p - p_body_now;
+            if (rel.norm() > ring_detector.usable_range_m()) return 0.0;
+            return mount_visibility.is_visible(rel, yaw_now) ? ring_tracker.config().p_detect : 0.0;
+          };
+          ring_tracker.update(t, det, frame);
+          // Evaluation against the simulator's labels (never fed back).
+          const Eigen::Vector3d origin_true = (T_world_body_true * T_body_lidar).translation();
+          const std::optional<Eigen::Vector3d> ring =
+              target ? std::optional<Eigen::Vector3d>(target->ring_center_world(t)) : std::nullopt;
+          bool positive = false;
+          if (ring) {
+            long ring_returns = 0;
+            for (int id : registered_truth.object_id) {
+              if (std::find(target_ids.ring_ids.begin(), target_ids.ring_ids.end(), id) != target_ids.ring_ids.end()) ++ring_returns;
+            }
+            const double range = (*ring - origin_true).norm();
+            positive = range <= ring_detector.usable_range_m() &&
+                       ring_returns >= ring_detector.required_returns(range) &&
+                       static_world.line_of_sight(origin_true, *ring, ring_cfg.ring_radius_m);
+          }
           ++ring_frames;
+          bool detected_true = false;
+          for (const tracking::RingDetection& d : det.rings) {
+            ++summary.ring_detections_total;
+            if (ring && (d.center_world - *ring).norm() <= 0.5) {
+              ++summary.ring_detections_true;
+              detected_true = true;
+            }
+          }
           if (det.detected()) {
             ++ring_detections;
-            if ((det.rings.front().center_world - target->ring_center_world(t)).norm() > 0.5) ++ring_false_detections;
+            if (!ring || (det.rings.front().center_world - *ring).norm() > 0.5) ++ring_false_detections;
           }
-          ring_tracker.update(t, det);
-          // Keep the last confirmed estimate: the yaw planner predicts it forward and drops it
-          // itself once it is older than its max_target_age_s.
-          if (ring_tracker.estimate().tracked) target_estimate = ring_tracker.estimate();
+          if (positive) {
+            ++summary.ring_frames_positive;
+            if (detected_true) ++summary.ring_frames_detected;
+            if (summary.first_line_of_sight_s < 0.0) summary.first_line_of_sight_s = t;
+          }
+          const TargetEstimate& reported = ring_tracker.estimate();
+          // Each track counts once, when it is first reported (a track reported again after a
+          // competitor was is the same hypothesis).
+          if (reported.tracked && reported_track_ids.insert(ring_tracker.reported_id()).second) {
+            ++summary.tracks_confirmed;
+            if (!ring || (reported.p_world - *ring).norm() > 1.0) {
+              ++summary.phantom_tracks_confirmed;
+              std::ostringstream e;
+              e << "tracker: track " << ring_tracker.reported_id() << " confirmed at (" << reported.p_world.transpose()
+                << ") is not the target";
+              event(t, e.str());
+            } else {
+              event(t, "tracker: target confirmed (track " + std::to_string(ring_tracker.reported_id()) + ")");
+            }
+          }
+          // The tracker coasts a confirmed track itself (and drops it after lost_after_s); the
+          // yaw planner weights it by its confidence.
+          target_estimate = reported;
         }
       }
       // 10 Hz logs: estimated and true body poses, global entropy.
@@ -740,6 +931,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       if (step % 1000 == 999) {
         log.entropy_t_s.push_back(t);
         log.global_entropy_bits.push_back(mapping::global_entropy_bits(global_grid));
+        if (!observable.empty()) log.observable_entropy_bits.push_back(observable_entropy());
         const mapping::EntropyImage image = mapping::project_entropy_2d(global_grid);
         log.entropy_image_t_s.push_back(t);
         log.entropy_image_bits.push_back(image.bits);
@@ -815,7 +1007,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       in.mission_requested = true;
       in.mission_complete = mission_complete;
       in.land_requested = land_requested;
-      in.target_visible = target && ring_tracker.estimate().tracked;
+      in.target_visible = ring_tracker.estimate().tracked;
       const nmpc::FsmOutput out = fsm.update(in);
       if (out.changed) {
         event(t, std::string("fsm: ") + nmpc::to_string(out.previous) + " -> " +
@@ -891,7 +1083,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       const bool flying_mission = on_mission(out.mode);
 
       // Replanning at 5 Hz while on the mission (front end + MINCO, warm-started).
-      if (flying_mission && (step % kReplanEvery == 0 || !have_plan || replan_now)) {
+      if (flying_mission && fixed_route) {
+        if (!have_plan) {
+          plan = traj::PlanResult{};
+          plan.status = traj::Status::kSuccess;
+          plan.trajectory = *fixed_route;
+          have_plan = true;
+        }
+        last_reference_s = t;  // a fixed reference never goes stale
+      } else if (flying_mission && (step % kReplanEvery == 0 || !have_plan || replan_now)) {
         replan_now = false;
         ScopedTimer timer(summary.timing["planner"]);
         const double tau = have_plan ? t - plan.trajectory.start_time_s() : 0.0;
@@ -954,8 +1154,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           req.t_now_s = t;
           req.yaw_rad = yaw_est;
           req.yaw_rate_rads = estimate.omega_body.z();
-          req.target = target && target_estimate.tracked ? &target_estimate : nullptr;  // age-checked by the planner
+          req.target = target_estimate.tracked ? &target_estimate : nullptr;  // age-checked by the planner
           req.entropy = &entropy_source;
+          req.visibility = &mount_visibility;
           yaw_planner.plan(req, yaw_plan);
           if (yaw_plan.usable()) {
             const yaw::YawPlan captured = yaw_plan;
@@ -983,17 +1184,35 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           command = r.command;
         }
       }
-      // Tracking metrics (every control step with a target in the world).
+      // Tracking metrics of the paper's experiment (PAPER-NOTES "Tracking error"): from this
+      // run's first true acquisition, over the control steps with the ring in line of sight
+      // and within the detector's modelled range; every step is logged with both flags so
+      // that bench paper can count two runs over the same window.
       if (target && flying_mission) {
-        const double off = off_center_rad(target->ring_center_world(t), T_world_body_true);
+        const Eigen::Vector3d ring = target->ring_center_world(t);
+        const Eigen::Vector3d origin_true = (T_world_body_true * T_body_lidar).translation();
+        const bool sight = (ring - origin_true).norm() <= ring_detector.usable_range_m() &&
+                           static_world.line_of_sight(origin_true, ring, ring_cfg.ring_radius_m);
+        const TargetEstimate& reported = ring_tracker.estimate();
+        const bool true_track = reported.tracked && (reported.p_world - ring).norm() < 1.0;
+        if (true_track && summary.first_true_track_s < 0.0) summary.first_true_track_s = t;
+        const double off = off_center_rad(ring, T_world_body_true);
         const double off_deg = rad_to_deg(off);
-        const Eigen::Vector3d fwd_true = T_world_body_true.linear().col(0);
-        tracking_metrics.add(target->ring_center_world(t) - T_world_body_true.translation(),
-                             std::atan2(fwd_true.y(), fwd_true.x()), &mount_visibility);
-        summary.tracking_cumulative_deg += off_deg;
-        summary.tracking_max_deg = std::max(summary.tracking_max_deg, off_deg);
         log.tracking_t_s.push_back(t);
         log.tracking_angle_deg.push_back(off_deg);
+        log.tracking_line_of_sight.push_back(sight ? 1 : 0);
+        log.tracking_true_track.push_back(true_track ? 1 : 0);
+        if (summary.first_true_track_s >= 0.0) {
+          ++tracking_steps_after_acquisition;
+          if (sight) {
+            const Eigen::Vector3d fwd_true = T_world_body_true.linear().col(0);
+            tracking_metrics.add(ring - T_world_body_true.translation(), std::atan2(fwd_true.y(), fwd_true.x()),
+                                 &mount_visibility);
+            summary.tracking_cumulative_deg += off_deg;
+            summary.tracking_max_deg = std::max(summary.tracking_max_deg, off_deg);
+            if (off > deg_to_rad(yaw_cfg.dead_zone_deg)) summary.tracking_t_sum += yaw::tracking_cost(off);
+          }
+        }
       }
     }
 
@@ -1043,9 +1262,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
                        : landed_early ? "landed before the mission was complete"
                        : step >= steps_total ? "time limit" : "stopped";
   summary.tracking_steps = tracking_metrics.steps;
-  summary.tracking_t_sum = tracking_metrics.cumulative_t;
+  if (tracking_steps_after_acquisition > 0) {
+    summary.tracking_line_of_sight_pct = 100.0 * static_cast<double>(tracking_metrics.steps) /
+                                         static_cast<double>(tracking_steps_after_acquisition);
+  }
   summary.tracking_mean_deg = rad_to_deg(tracking_metrics.mean_rad());
   summary.tracking_visible_pct = 100.0 * tracking_metrics.visible_fraction();
+  if (summary.first_line_of_sight_s >= 0.0 && summary.first_true_track_s >= 0.0) {
+    summary.acquire_latency_s = std::max(0.0, summary.first_true_track_s - summary.first_line_of_sight_s);
+  }
   if (ring_frames > 0) summary.ring_detected_pct = 100.0 * ring_detections / ring_frames;
   if (ring_detections > 0) summary.ring_false_detection_pct = 100.0 * ring_false_detections / ring_detections;
   if (!log.global_entropy_bits.empty()) {
@@ -1053,6 +1278,15 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     double sum = 0.0;
     for (double b : log.global_entropy_bits) sum += b;
     summary.mean_global_entropy_bits = sum / static_cast<double>(log.global_entropy_bits.size());
+  }
+  if (!log.observable_entropy_bits.empty()) {
+    summary.final_observable_entropy_bits = log.observable_entropy_bits.back();
+    double sum = 0.0;
+    for (double b : log.observable_entropy_bits) sum += b;
+    summary.mean_observable_entropy_bits = sum / static_cast<double>(log.observable_entropy_bits.size());
+    for (const Eigen::Vector3i& c : observable) {
+      if (global_grid.state_at(c) != mapping::CellState::kUnknown) ++summary.entropy_new_observed_cells;
+    }
   }
   if (use_lio) summary.odometry_imu_gaps = odometry.stats().imu_gaps;
   summary.scans_dropped_no_imu = scans_dropped_no_imu;

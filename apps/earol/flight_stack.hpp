@@ -37,6 +37,16 @@ struct FlightStackConfig {
   /// `outdoor` (per-world default) and the route then ends at the local map's edge.
   bool goal_in_known_free = true;
   double max_accel_mps2 = 2.0;       ///< planner's a_max [m/s²]
+  /// The paper's tracking experiment (PAPER-NOTES "Tracking experiment"): the route through
+  /// the mission goals is planned once before take-off on the true world (the experimenter's
+  /// map) and flown as a fixed position reference from route_start_s on, so that two runs that
+  /// differ only in their yaw source fly the same positions at the same times, with the target
+  /// moving the same way in time. The odometry stays in the loop; there is no replanning.
+  bool fixed_route = false;
+  double route_start_s = 7.0;        ///< absolute time the fixed route starts [s]
+  /// Track mission only: put the target vehicle in the world (false: the same flight without
+  /// it, for counting phantom tracks).
+  bool with_target = true;
   double rest_s = 2.0;               ///< on the ground before take-off (odometry init) [s]
   double max_time_s = 240.0;         ///< give up after this much simulated time [s]
   double lidar_dropout_at_s = -1.0;  ///< inject a LiDAR dropout at this time (< 0: none) [s]
@@ -85,14 +95,36 @@ struct FlightSummary {
   int replans = 0;
   int degenerate_scans = 0;
   std::string final_mode;
+  // Tracking metrics (PAPER-NOTES "Tracking error"): from the run's first true acquisition,
+  // over the control steps with the ring in line of sight and within the modelled range.
   double tracking_cumulative_deg = 0.0;   ///< Σ angle of the target off the FOV centre
   double tracking_max_deg = 0.0;          ///< max angle off the FOV centre
-  double tracking_visible_pct = 0.0;      ///< control steps the tilted MID360 sees the target
-  double tracking_t_sum = 0.0;            ///< Σ T(ψ) = Σ (offset/π)² (EAROL Eq. (T), no dead zone)
+  double tracking_visible_pct = 0.0;      ///< of those steps, the tilted MID360 sees the target
+  double tracking_t_sum = 0.0;            ///< Σ T(ψ) = Σ (offset/π)² outside the 10° dead zone (EAROL Eq. (T))
   double tracking_mean_deg = 0.0;         ///< mean angle off the FOV centre
   long tracking_steps = 0;                ///< control steps counted in the tracking metrics
   double ring_detected_pct = 0.0;         ///< LiDAR frames in which the ring detector found it
   double ring_false_detection_pct = 0.0;  ///< of those, detections > 0.5 m from the true ring (evaluation)
+  // Detection and tracking against the simulator's labels (track mission; PAPER-NOTES
+  // "Tracking error"). A frame is positive when the ring is in line of sight of the sensor
+  // (a ray cast against the true world), within the detector's modelled range and got at
+  // least the returns the detector's sensor model requires at its range.
+  long ring_frames_positive = 0;          ///< positive frames
+  long ring_frames_detected = 0;          ///< positive frames with a true detection
+  long ring_detections_true = 0;          ///< detections within 0.5 m of the true ring centre
+  long ring_detections_total = 0;         ///< all detections (every candidate of every frame)
+  int tracks_confirmed = 0;               ///< confirmed tracks reported (births of the reported track)
+  int phantom_tracks_confirmed = 0;       ///< of those, confirmed while > 1 m from the true ring (or with no target)
+  double first_line_of_sight_s = -1.0;    ///< first frame positive (< 0: never) [s]
+  double first_true_track_s = -1.0;       ///< first reported track within 1 m of the true ring (< 0: never) [s]
+  double acquire_latency_s = -1.0;        ///< first_true_track_s − first_line_of_sight_s (< 0: not acquired) [s]
+  // The tracking metrics of the paper's experiment, from this run's first true acquisition,
+  // over control steps with the ring in line of sight and within the detector's modelled range.
+  double tracking_line_of_sight_pct = 0.0;  ///< such steps / all steps after acquisition
+  long entropy_observable_cells = 0;        ///< global cells some yaw could observe along the route
+  long entropy_new_observed_cells = 0;      ///< of those, observed (no longer unknown) at the end
+  double final_observable_entropy_bits = 0.0;  ///< Σ H over the observable cells at the end
+  double mean_observable_entropy_bits = 0.0;   ///< its mean over the task steps (1 Hz samples)
   double final_global_entropy_bits = 0.0; ///< global map entropy at the end (fixed global grid)
   double mean_global_entropy_bits = 0.0;  ///< its mean over the task steps (1 Hz samples)
   int lidar_frames_dropped = 0;           ///< frames lost to an injected dropout
@@ -110,6 +142,10 @@ struct FlightLog {
   std::vector<io::TumPose> estimated;     ///< T_world_body from the odometry, 10 Hz
   std::vector<io::TumPose> ground_truth;  ///< T_world_body, 10 Hz
   std::vector<double> tracking_t_s, tracking_angle_deg;
+  /// Per control step of tracking_t_s: the ring in line of sight and within the modelled range,
+  /// and whether the reported track is the true target at that step.
+  std::vector<std::uint8_t> tracking_line_of_sight, tracking_true_track;
+  std::vector<double> observable_entropy_bits;  ///< per entropy sample (entropy_t_s)
   std::vector<double> entropy_t_s, global_entropy_bits;
   std::vector<Eigen::Vector3f> map_points_world;  ///< downsampled global map
   std::vector<Eigen::Vector3d> goals_world;

@@ -6,6 +6,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
+#include "earol/sim/builtin_targets.hpp"
 #include "earol/sim/world.hpp"
 
 namespace earol::sim {
@@ -307,6 +308,41 @@ TEST(World, MazeDimensionsFollowThePaper) {
   EXPECT_GT(hit.range_m, 14.0);
   ASSERT_TRUE(w.raycast(Eigen::Vector3d(8.0, 0.8, 1.0), Eigen::Vector3d::UnitY(), 40, 0, &hit));
   EXPECT_NEAR(hit.range_m, 0.7, 1e-9);  // inner corridor wall face at y = 1.5
+}
+
+TEST(World, LineOfSightStopsShortOfTheTarget) {
+  World w;
+  // A wall 1 m thick at x ∈ [4, 5], from the ground to 3 m.
+  w.add(Shape::box(Eigen::Vector3d(4.5, 0, 1.5), Eigen::Vector3d(1, 10, 3), 0.5));
+  const Eigen::Vector3d eye(0, 0, 1);
+  EXPECT_FALSE(w.line_of_sight(eye, Eigen::Vector3d(8, 0, 1)));           // through the wall
+  EXPECT_TRUE(w.line_of_sight(eye, Eigen::Vector3d(3.9, 0, 1)));          // in front of it
+  EXPECT_TRUE(w.line_of_sight(eye, Eigen::Vector3d(4.4, 0, 1), 0.5));     // stops 0.1 m short of its face
+  EXPECT_FALSE(w.line_of_sight(eye, Eigen::Vector3d(4.6, 0, 1), 0.5));    // reaches 0.1 m into it
+  EXPECT_TRUE(w.line_of_sight(eye, Eigen::Vector3d(8, 0, 3.5 + 8 * 2.5 / 4.0)));  // over its top
+  EXPECT_TRUE(w.line_of_sight(eye, eye + Eigen::Vector3d(0.1, 0, 0), 0.5));      // nearer than the stop
+  // The ground blocks a segment through it.
+  EXPECT_FALSE(w.line_of_sight(eye, Eigen::Vector3d(2, 0, -1)));
+  EXPECT_THROW(w.line_of_sight(eye, Eigen::Vector3d(NAN, 0, 0)), Error);
+}
+
+TEST(World, OutdoorWithoutItsMovingTarget) {
+  const World with = World::builtin("outdoor");
+  const World without = World::builtin("outdoor", false);
+  EXPECT_EQ(with.shapes().size(), without.shapes().size());
+  EXPECT_EQ(without.dynamic_count(), 0u);
+  const std::optional<GroundTarget> own = builtin_moving_target("outdoor");
+  ASSERT_TRUE(own.has_value());
+  EXPECT_FALSE(builtin_moving_target("maze").has_value());
+  // The world's moving ring is that vehicle's: a ray at its ring centre from the side hits the
+  // world with it and passes through the world without it.
+  const double t = 7.0;
+  const Eigen::Vector3d ring = own->ring_center_world(t);
+  const Eigen::Vector3d side = own->T_world_vehicle(t).linear().col(1);
+  const Eigen::Vector3d eye = ring + 2.0 * side + Eigen::Vector3d(0, 0, 0.49);  // level with the band's top
+  const Eigen::Vector3d dir = (ring + Eigen::Vector3d(0, 0, 0.49) - eye).normalized();
+  EXPECT_TRUE(with.raycast(eye, dir, 2.2, t, nullptr));
+  EXPECT_FALSE(without.raycast(eye, dir, 2.2, t, nullptr));
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
-#include "earol/sim/target.hpp"
+#include "earol/sim/builtin_targets.hpp"
 #include "earol/sim/world.hpp"
 
 namespace earol::sim {
@@ -79,7 +79,7 @@ World make_maze() {
 
 // 60 × 60 m outdoor site: vegetation clusters, shipping containers, an open-air maze of 3 m
 // walls in the middle, static rings on poles and a moving ring carried by a ground vehicle.
-World make_outdoor() {
+World make_outdoor(bool with_moving_target) {
   World w;
   WorldInfo& info = w.info();
   info.name = "outdoor";
@@ -133,13 +133,7 @@ World make_outdoor() {
   w.add_vegetation(Eigen::Vector2d(15, -15), 5.0, 12, 2);
   w.add_vegetation(Eigen::Vector2d(15, 15), 6.0, 16, 3);
   w.add_vegetation(Eigen::Vector2d(-15, 15), 5.0, 12, 4);
-  // The moving ring: a ground vehicle looping south of the maze at 1 m/s.
-  TargetConfig tc;
-  tc.speed_mps = 1.0;
-  GroundTarget target({Eigen::Vector2d(-6, -11), Eigen::Vector2d(6, -11), Eigen::Vector2d(8, -13.5),
-                       Eigen::Vector2d(-8, -13.5)},
-                      tc);
-  target.add_to(w);
+  if (with_moving_target) builtin_moving_target("outdoor")->add_to(w);
   return w;
 }
 
@@ -170,9 +164,19 @@ World make_open_field() {
 
 std::vector<std::string> World::builtin_names() { return {"maze", "outdoor", "open_field"}; }
 
-World World::builtin(const std::string& name) {
+std::optional<GroundTarget> builtin_moving_target(const std::string& world_name) {
+  if (world_name != "outdoor") return std::nullopt;
+  // The moving ring: a ground vehicle looping south of the open-air maze at 1 m/s.
+  TargetConfig tc;
+  tc.speed_mps = 1.0;
+  return GroundTarget({Eigen::Vector2d(-6, -11), Eigen::Vector2d(6, -11), Eigen::Vector2d(8, -13.5),
+                       Eigen::Vector2d(-8, -13.5)},
+                      tc);
+}
+
+World World::builtin(const std::string& name, bool with_moving_target) {
   if (name == "maze") return make_maze();
-  if (name == "outdoor") return make_outdoor();
+  if (name == "outdoor") return make_outdoor(with_moving_target);
   if (name == "open_field") return make_open_field();
   std::ostringstream known;
   const auto names = builtin_names();

@@ -732,6 +732,15 @@ void World::place_dynamics(double t_s, std::vector<Shape>* placed) const {
   }
 }
 
+bool World::line_of_sight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double stop_short_m,
+                          double t_s) const {
+  EAROL_CHECK(from.allFinite() && to.allFinite(), "World::line_of_sight: non-finite end point");
+  const Eigen::Vector3d d = to - from;
+  const double r = d.norm();
+  if (r <= stop_short_m) return true;
+  return !raycast(from, d / r, r - std::max(0.0, stop_short_m), t_s, nullptr);
+}
+
 bool World::raycast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir_unit,
                     double max_range_m, double t_s, RayHit* hit) const {
   std::vector<Shape> placed;

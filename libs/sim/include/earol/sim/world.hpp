@@ -94,7 +94,10 @@ class World {
 
   /// The built-in worlds of DESIGN.md: maze, outdoor, open_field. Throws earol::Error listing
   /// the known names for any other name.
-  static World builtin(const std::string& name);
+  /// A built-in world by name. `with_moving_target` = false leaves out the ground vehicle of
+  /// the worlds that carry one (outdoor), e.g. to add it as the tracked target instead
+  /// (`builtin_moving_target`, builtin_targets.hpp) or to fly the same site without it.
+  static World builtin(const std::string& name, bool with_moving_target = true);
   static std::vector<std::string> builtin_names();
 
   WorldInfo& info() { return info_; }
@@ -131,6 +134,12 @@ class World {
   bool raycast_placed(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir_unit,
                       double max_range_m, const std::vector<Shape>& placed_dynamics,
                       RayHit* hit) const;
+
+  /// True when nothing (static or, placed at t_s, dynamic) lies on the segment from `from` to
+  /// `to` short of its last `stop_short_m` metres: the line of sight of a sensor at `from` to an
+  /// object whose near side is that far before `to` (a ring's centre: its radius).
+  bool line_of_sight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double stop_short_m = 0.0,
+                     double t_s = 0.0) const;
 
   /// Distance from p_world to the nearest surface at time t_s [m] (negative inside a solid
   /// primitive). Exact for primitives and voxels; for an undulating ground the vertical gap

@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "earol/yaw/visibility.hpp"
 
@@ -35,5 +37,51 @@ struct TrackingMetrics {
     return steps > 0 ? static_cast<double>(visible_steps) / static_cast<double>(steps) : 0.0;
   }
 };
+
+/// One control step of a tracking run, as the experiment logs it.
+struct TrackingStep {
+  double t_s = 0.0;
+  double angle_deg = 0.0;      ///< |angle| of the true target off the FOV centre [deg]
+  bool line_of_sight = false;  ///< target in line of sight within the detector's modelled range
+  bool true_track = false;     ///< the reported track was the target at this step
+};
+
+/// Time of the first step whose reported track is the target (NaN: never).
+inline double first_true_track_s(const std::vector<TrackingStep>& steps) {
+  for (const TrackingStep& s : steps) {
+    if (s.true_track) return s.t_s;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The paper's tracking figures over a window (PAPER-NOTES "Tracking error"): from t_from_s
+/// on, over the steps with the target in line of sight and within the modelled range.
+struct WindowedTracking {
+  double cumulative_deg = 0.0;     ///< Σ angle
+  double max_deg = 0.0;            ///< max angle
+  double t_sum = 0.0;              ///< Σ T(ψ) = (angle/π)² outside the dead zone (EAROL Eq. (T))
+  double mean_deg = 0.0;           ///< Σ angle / counted steps
+  long counted_steps = 0;
+  double line_of_sight_pct = 0.0;  ///< counted steps / steps from t_from_s on [%]
+};
+
+/// Counts `steps` over the window [t_from_s, end) (a NaN t_from_s counts nothing).
+inline WindowedTracking windowed_tracking(const std::vector<TrackingStep>& steps, double t_from_s,
+                                          double dead_zone_deg) {
+  WindowedTracking w;
+  long after = 0;
+  for (const TrackingStep& s : steps) {
+    if (!(s.t_s >= t_from_s)) continue;
+    ++after;
+    if (!s.line_of_sight) continue;
+    ++w.counted_steps;
+    w.cumulative_deg += s.angle_deg;
+    w.max_deg = std::max(w.max_deg, s.angle_deg);
+    if (s.angle_deg > dead_zone_deg) w.t_sum += (s.angle_deg / 180.0) * (s.angle_deg / 180.0);
+  }
+  if (w.counted_steps > 0) w.mean_deg = w.cumulative_deg / static_cast<double>(w.counted_steps);
+  if (after > 0) w.line_of_sight_pct = 100.0 * static_cast<double>(w.counted_steps) / static_cast<double>(after);
+  return w;
+}
 
 }  // namespace earol::yaw
