@@ -132,6 +132,20 @@ void write_tracking_series(const std::string& path, const FlightLog& log) {
   std::fclose(f);
 }
 
+/// Per LiDAR frame of a track mission: the ring detector against the simulator's labels.
+void write_ring_frames(const std::string& path, const FlightLog& log) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error("cannot write '" + path + "'");
+  std::fprintf(f, "t_s,range_m,ring_returns,required_returns,line_of_sight,positive,true_detections,"
+                  "false_detections,tracked,true_track\n");
+  for (const FlightLog::RingFrame& r : log.ring_frames) {
+    std::fprintf(f, "%.3f,%.3f,%d,%d,%d,%d,%d,%d,%d,%d\n", r.t_s, r.range_m, r.ring_returns, r.required_returns,
+                 r.line_of_sight ? 1 : 0, r.positive ? 1 : 0, r.true_detections, r.false_detections, r.tracked ? 1 : 0,
+                 r.true_track ? 1 : 0);
+  }
+  std::fclose(f);
+}
+
 /// The paper's Fig. 5 panels: the 2-D global entropy at six task steps evenly spread over the
 /// run (entropy_step_<k>.png, one colour scale for all six) and their times (entropy_steps.csv).
 void write_entropy_steps(const std::string& dir, const FlightLog& log) {
@@ -213,6 +227,7 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
       io::write_tum(dir + "trajectory_true.tum", log.ground_truth);
       if (!log.map_points_world.empty()) io::write_pcd(dir + "map.pcd", log.map_points_world);
       write_tracking_series(dir + "tracking_error.csv", log);
+      if (!log.ring_frames.empty()) write_ring_frames(dir + "ring_frames.csv", log);
       write_series(dir + "global_entropy.csv", log.entropy_t_s, log.global_entropy_bits, "t_s,global_entropy_bits");
       if (!log.observable_entropy_bits.empty()) {
         write_series(dir + "observable_entropy.csv", log.entropy_t_s, log.observable_entropy_bits,

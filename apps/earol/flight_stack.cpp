@@ -683,6 +683,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   Eigen::Vector3d last_p = quad.state().p_world;
   yaw::TrackingMetrics tracking_metrics;
   long tracking_steps_after_acquisition = 0;
+  bool acquired_in_mission = false;  // the reported track was the target at a control step
   int ring_frames = 0, ring_detections = 0, ring_false_detections = 0;
   // Failure injection and its watchdogs (events in the summary).
   double last_lidar_update_s = -1.0;  // end stamp of the last scan the odometry registered
@@ -873,24 +874,31 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           const Eigen::Vector3d origin_true = (T_world_body_true * T_body_lidar).translation();
           const std::optional<Eigen::Vector3d> ring =
               target ? std::optional<Eigen::Vector3d>(target->ring_center_world(t)) : std::nullopt;
-          bool positive = false;
+          FlightLog::RingFrame frame_log;
+          frame_log.t_s = t;
           if (ring) {
-            long ring_returns = 0;
             for (int id : registered_truth.object_id) {
-              if (std::find(target_ids.ring_ids.begin(), target_ids.ring_ids.end(), id) != target_ids.ring_ids.end()) ++ring_returns;
+              if (std::find(target_ids.ring_ids.begin(), target_ids.ring_ids.end(), id) != target_ids.ring_ids.end()) {
+                ++frame_log.ring_returns;
+              }
             }
-            const double range = (*ring - origin_true).norm();
-            positive = range <= ring_detector.usable_range_m() &&
-                       ring_returns >= ring_detector.required_returns(range) &&
-                       static_world.line_of_sight(origin_true, *ring, ring_cfg.ring_radius_m);
+            frame_log.range_m = (*ring - origin_true).norm();
+            frame_log.required_returns = ring_detector.required_returns(frame_log.range_m);
+            frame_log.line_of_sight = static_world.line_of_sight(origin_true, *ring, ring_cfg.ring_radius_m);
+            frame_log.positive = frame_log.range_m <= ring_detector.usable_range_m() &&
+                                 frame_log.ring_returns >= frame_log.required_returns && frame_log.line_of_sight;
           }
+          const bool positive = frame_log.positive;
           ++ring_frames;
           bool detected_true = false;
           for (const tracking::RingDetection& d : det.rings) {
             ++summary.ring_detections_total;
             if (ring && (d.center_world - *ring).norm() <= 0.5) {
               ++summary.ring_detections_true;
+              ++frame_log.true_detections;
               detected_true = true;
+            } else {
+              ++frame_log.false_detections;
             }
           }
           if (det.detected()) {
@@ -903,6 +911,10 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             if (summary.first_line_of_sight_s < 0.0) summary.first_line_of_sight_s = t;
           }
           const TargetEstimate& reported = ring_tracker.estimate();
+          frame_log.tracked = reported.tracked;
+          frame_log.true_track = reported.tracked && ring && (reported.p_world - *ring).norm() < 1.0;
+          if (frame_log.true_track && summary.first_true_track_s < 0.0) summary.first_true_track_s = t;
+          log.ring_frames.push_back(frame_log);
           // Each track counts once, when it is first reported (a track reported again after a
           // competitor was is the same hypothesis).
           if (reported.tracked && reported_track_ids.insert(ring_tracker.reported_id()).second) {
@@ -1195,14 +1207,14 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
                            static_world.line_of_sight(origin_true, ring, ring_cfg.ring_radius_m);
         const TargetEstimate& reported = ring_tracker.estimate();
         const bool true_track = reported.tracked && (reported.p_world - ring).norm() < 1.0;
-        if (true_track && summary.first_true_track_s < 0.0) summary.first_true_track_s = t;
         const double off = off_center_rad(ring, T_world_body_true);
         const double off_deg = rad_to_deg(off);
         log.tracking_t_s.push_back(t);
         log.tracking_angle_deg.push_back(off_deg);
         log.tracking_line_of_sight.push_back(sight ? 1 : 0);
         log.tracking_true_track.push_back(true_track ? 1 : 0);
-        if (summary.first_true_track_s >= 0.0) {
+        if (true_track && !acquired_in_mission) acquired_in_mission = true;
+        if (acquired_in_mission) {
           ++tracking_steps_after_acquisition;
           if (sight) {
             const Eigen::Vector3d fwd_true = T_world_body_true.linear().col(0);

@@ -146,6 +146,20 @@ struct FlightLog {
   /// and whether the reported track is the true target at that step.
   std::vector<std::uint8_t> tracking_line_of_sight, tracking_true_track;
   std::vector<double> observable_entropy_bits;  ///< per entropy sample (entropy_t_s)
+  /// Per LiDAR frame of a track mission: the detector against the simulator's labels.
+  struct RingFrame {
+    double t_s = 0.0;
+    double range_m = -1.0;        ///< sensor to true ring centre (< 0: no target) [m]
+    int ring_returns = 0;         ///< returns labelled as the ring
+    int required_returns = 0;     ///< what the detector's sensor model requires at that range
+    bool line_of_sight = false;
+    bool positive = false;        ///< in line of sight, in range, enough returns
+    int true_detections = 0;      ///< detections within 0.5 m of the true ring
+    int false_detections = 0;
+    bool tracked = false;         ///< a track is reported
+    bool true_track = false;      ///< ... and it is the target (within 1 m)
+  };
+  std::vector<RingFrame> ring_frames;
   std::vector<double> entropy_t_s, global_entropy_bits;
   std::vector<Eigen::Vector3f> map_points_world;  ///< downsampled global map
   std::vector<Eigen::Vector3d> goals_world;
