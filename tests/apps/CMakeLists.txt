@@ -25,6 +25,9 @@ set_tests_properties(apps_sim_failures PROPERTIES LABELS apps TIMEOUT 300)
 # `earol bench paper --quick` on one seed: the results.json contract.
 add_test(NAME apps_bench_paper_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_paper_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_paper_smoke)
 set_tests_properties(apps_bench_paper_smoke PROPERTIES LABELS apps TIMEOUT 400)
+# `earol bench tracking`: one maze seed with and without the target, the contract's fields (~40 s).
+add_test(NAME apps_bench_tracking_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_tracking_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_tracking_smoke)
+set_tests_properties(apps_bench_tracking_smoke PROPERTIES LABELS apps TIMEOUT 400)
 # `earol bench localization --laps`: the streamed long-run memory benchmark's JSON contract (~5 s).
 add_test(NAME apps_bench_localization_laps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_localization_laps.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_localization_laps)
 set_tests_properties(apps_bench_localization_laps PROPERTIES LABELS apps TIMEOUT 120)
