@@ -380,11 +380,12 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
               pair->contains("success") ? ((*pair)["success"].get<bool>() ? 1.0 : 0.0) : std::nan(""));
         }
         // Both runs fly the same fixed route at the same times with the target moving the same
-        // way, so they are counted over the same window: from the first true acquisition of
-        // either run, over the steps with the ring in line of sight within the modelled range.
-        const std::vector<yaw::TrackingStep> sp = read_tracking_steps(out + "/runs/" + track_name("perception", s) + "/tracking_error.csv");
-        const std::vector<yaw::TrackingStep> sd = read_tracking_steps(out + "/runs/" + track_name("differential", s) + "/tracking_error.csv");
+        // way, so they are counted over the same steps: from the first true acquisition of
+        // either run, where both runs have the ring in line of sight within the modelled range.
+        std::vector<yaw::TrackingStep> sp = read_tracking_steps(out + "/runs/" + track_name("perception", s) + "/tracking_error.csv");
+        std::vector<yaw::TrackingStep> sd = read_tracking_steps(out + "/runs/" + track_name("differential", s) + "/tracking_error.csv");
         const double t_acq = std::fmin(yaw::first_true_track_s(sp), yaw::first_true_track_s(sd));  // fmin ignores one NaN
+        yaw::share_line_of_sight(sp, sd);
         const yaw::WindowedTracking wp = yaw::windowed_tracking(sp, t_acq, kTrackingDeadZoneDeg);
         const yaw::WindowedTracking wd = yaw::windowed_tracking(sd, t_acq, kTrackingDeadZoneDeg);
         const bool acquired = std::isfinite(t_acq);
@@ -452,7 +453,7 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
                           {"z_drift", "near zero (tilted EAROL)"},
                           {"outdoor_map_error_median_m_goal", PaperFigures::kOutdoorMapErrorGoalM}};
       results["definitions"] = {
-          {"tracking_cumulative_reduction_pct", "per seed 100(1 - Σ angle_perception / Σ angle_differential), angle = horizontal bearing of the true ring off the body forward axis (true pose) per 50 Hz control step; both runs fly the same fixed route at the same times and are counted over the same steps: from the first true acquisition of either run (reported track within 1 m of the ring), over the steps with the ring in line of sight of the sensor (ray cast against the true static world) and within the detector's modelled range; mean over seeds"},
+          {"tracking_cumulative_reduction_pct", "per seed 100(1 - Σ angle_perception / Σ angle_differential), angle = horizontal bearing of the true ring off the body forward axis (true pose) per 50 Hz control step; both runs fly the same fixed route at the same times and are counted over the same steps: from the first true acquisition of either run (reported track within 1 m of the ring), over the steps at which both runs have the ring in line of sight of the sensor (ray cast against the true static world) and within the detector's modelled range; mean over seeds"},
           {"tracking_max_reduction_pct", "per seed 100(1 - max angle_perception / max angle_differential) over the same window; mean over seeds"},
           {"max_angle_off_center_deg_perception", "mean over seeds of the largest angle over the window"},
           {"tracking_line_of_sight_pct", "steps counted / steps from the first true acquisition on, perception runs; mean over seeds"},
@@ -635,7 +636,7 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
             "only the yaw source differs, and the target vehicle moves the same way in time. The angle is the "
             "true ring's horizontal bearing off the body's forward axis on the true pose, every 50 Hz control "
             "step; both runs of a seed are counted over the same steps: from the first true acquisition of "
-            "either run, where the ring is in line of sight of the sensor (a ray cast against the true world) "
+            "either run, where both runs have the ring in line of sight of the sensor (a ray cast against the true world) "
             "and within the detector's modelled range. Reductions are per seed, then averaged. The entropy is "
             "Σ H(p) over the cells of the fixed 0.2 m global grid that some yaw could observe along the route "
             "(unknown = 1 bit, no e^(−R) attenuation); the whole grid's figure is given for comparison.\n\n"

@@ -53,5 +53,19 @@ TEST(WindowedTracking, SharedWindowAndNeverAcquired) {
   EXPECT_DOUBLE_EQ(none.line_of_sight_pct, 0.0);
 }
 
+TEST(WindowedTracking, SharedLineOfSightIsTheIntersectionByTime) {
+  // b logs one step less (t = 2 missing) and loses sight at t = 3 where a still has it.
+  std::vector<TrackingStep> a = {step(0, 1, true, false), step(1, 2, true, true), step(2, 3, true, true),
+                                 step(3, 4, true, true), step(4, 5, false, true)};
+  std::vector<TrackingStep> b = {step(0, 10, true, false), step(1.0004, 20, true, true), step(3, 40, false, true),
+                                 step(4, 50, true, true), step(5, 60, true, true)};
+  share_line_of_sight(a, b);
+  const std::vector<bool> a_expected = {true, true, false, false, false};
+  const std::vector<bool> b_expected = {true, true, false, false, false};  // t = 5 has no partner
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].line_of_sight, a_expected[i]) << "a step " << i;
+  for (std::size_t i = 0; i < b.size(); ++i) EXPECT_EQ(b[i].line_of_sight, b_expected[i]) << "b step " << i;
+  EXPECT_EQ(windowed_tracking(a, 0.0, 10.0).counted_steps, windowed_tracking(b, 0.0, 10.0).counted_steps);
+}
+
 }  // namespace
 }  // namespace earol::yaw

@@ -54,6 +54,30 @@ inline double first_true_track_s(const std::vector<TrackingStep>& steps) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+/// Two runs over the same steps: a step of either run keeps its line-of-sight flag only where
+/// the other run has a step at the same time (within tolerance_s) that has it too; steps
+/// without a partner lose it. Both runs flying the same route at the same times log the same
+/// control steps; their flags can still differ by a few steps, because the sensor sits off the
+/// body's axis and moves with the yaw.
+inline void share_line_of_sight(std::vector<TrackingStep>& a, std::vector<TrackingStep>& b,
+                                double tolerance_s = 1e-3) {
+  std::size_t j = 0;
+  std::vector<bool> b_matched(b.size(), false);
+  for (TrackingStep& s : a) {
+    while (j < b.size() && b[j].t_s < s.t_s - tolerance_s) ++j;
+    const bool partner = j < b.size() && std::abs(b[j].t_s - s.t_s) <= tolerance_s;
+    const bool both = partner && s.line_of_sight && b[j].line_of_sight;
+    s.line_of_sight = both;
+    if (partner) {
+      b[j].line_of_sight = both;
+      b_matched[j] = true;
+    }
+  }
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (!b_matched[k]) b[k].line_of_sight = false;
+  }
+}
+
 /// The paper's tracking figures over a window (PAPER-NOTES "Tracking error"): from t_from_s
 /// on, over the steps with the target in line of sight and within the modelled range.
 struct WindowedTracking {
