@@ -64,6 +64,7 @@ constexpr int kImuEvery = 5;         // 200 Hz
 constexpr int kControlEvery = 20;    // 50 Hz
 constexpr int kLidarEvery = 100;     // 10 Hz
 constexpr int kReplanEvery = 200;    // 5 Hz
+constexpr int kYawEvery = 100;       // 10 Hz: the yaw horizon's layers are 0.2 s apart
 
 /// Adds the wall time of a scope to one module's account.
 class ScopedTimer {
@@ -671,6 +672,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   bool replan_now = false;        // a new goal: replan at the next control step
   Trajectory hold_traj;           // takeoff / hover / land reference
   nmpc::YawProfile yaw_profile = nmpc::constant_yaw(start_yaw_rad);
+  bool yaw_planned = false;  // yaw_profile comes from a yaw plan (not a hold's constant yaw)
   yaw::YawPlan yaw_plan;
   bool mission_complete = false, land_requested = false, takeoff_requested = false;
   nmpc::FlightMode last_mode = nmpc::FlightMode::kIdle;
@@ -870,6 +872,43 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             return mount_visibility.is_visible(rel, yaw_now) ? ring_tracker.config().p_detect : 0.0;
           };
           ring_tracker.update(t, det, frame);
+          if (const char* dump_dir = std::getenv("EAROL_TMP_RING_DUMP")) {  // TEMP debug
+            const OdometryState st_dbg = odometry_in_world();
+            const Eigen::Isometry3d T_wl_dbg = st_dbg.T_world_body * T_body_lidar;
+            const Eigen::Isometry3d T_wl_true_dbg = T_world_body_true * T_body_lidar;
+            const std::string fn = std::string(dump_dir) + "/f_" + std::to_string(static_cast<long>(t * 1000 + 0.5)) + ".txt";
+            FILE* f = std::fopen(fn.c_str(), "w");
+            if (f) {
+              const Eigen::Vector3d rc = target ? target->ring_center_world(t) : Eigen::Vector3d::Constant(NAN);
+              std::fprintf(f, "H %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f\n", t,
+                           origin_world.x(), origin_world.y(), origin_world.z(), T_wl_true_dbg.translation().x(),
+                           T_wl_true_dbg.translation().y(), T_wl_true_dbg.translation().z(), rc.x(), rc.y(), rc.z(),
+                           st_dbg.omega_body.x(), st_dbg.omega_body.y(), st_dbg.omega_body.z(), st_dbg.v_world.x(),
+                           st_dbg.v_world.y(), st_dbg.v_world.z());
+              const Eigen::Matrix3d R = T_wl_dbg.linear(), Rt = T_wl_true_dbg.linear();
+              std::fprintf(f, "R %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1),
+                           R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+              std::fprintf(f, "T %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", Rt(0, 0), Rt(0, 1), Rt(0, 2), Rt(1, 0),
+                           Rt(1, 1), Rt(1, 2), Rt(2, 0), Rt(2, 1), Rt(2, 2));
+              const double blind_sq_dbg = vehicle.lidar.blind_radius_m * vehicle.lidar.blind_radius_m;
+              for (std::size_t i = 0; i < registered_scan.points.size(); ++i) {
+                const LidarPoint& lp = registered_scan.points[i];
+                if (static_cast<double>(lp.position().squaredNorm()) < blind_sq_dbg) continue;
+                const Eigen::Vector3d pw = T_wl_dbg * lp.position();
+                const int id = i < registered_truth.object_id.size() ? registered_truth.object_id[i] : -99;
+                const bool is_ring = std::find(target_ids.ring_ids.begin(), target_ids.ring_ids.end(), id) != target_ids.ring_ids.end();
+                std::fprintf(f, "P %.4f %.4f %.4f %d %d %.5f %.4f %.4f %.4f\n", pw.x(), pw.y(), pw.z(), is_ring ? 1 : 0, id,
+                             lp.time_offset_s, lp.x, lp.y, lp.z);
+              }
+              for (const tracking::RingDetection& d : det.rings) {
+                std::fprintf(f, "D %.4f %.4f %.4f %d %.4f %d %d %.2f\n", d.center_world.x(), d.center_world.y(),
+                             d.center_world.z(), esdf.contains(d.center_world) ? 1 : 0, esdf.distance(d.center_world),
+                             d.inliers, d.hole_free_returns, d.predicted_returns);
+              }
+              std::fprintf(f, "M %s\n", det.message.c_str());
+              std::fclose(f);
+            }
+          }
           // Evaluation against the simulator's labels (never fed back).
           const Eigen::Vector3d origin_true = (T_world_body_true * T_body_lidar).translation();
           const std::optional<Eigen::Vector3d> ring =
@@ -1074,6 +1113,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           }
           hold_traj.set_start_time_s(t);
           yaw_profile = nmpc::constant_yaw(yaw_est);
+          yaw_planned = false;
           if (out.mode == nmpc::FlightMode::kHover && last_mode == nmpc::FlightMode::kMission && mission_complete) {
             land_requested = true;
           }
@@ -1158,8 +1198,11 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             if (out.mode != nmpc::FlightMode::kMission) land_requested = true;
           }
         }
-        // Yaw: perception-aware plan (receding horizon) or a baseline along the trajectory.
-        {
+        // Yaw: perception-aware plan (receding horizon) or a baseline along the trajectory, at
+        // 10 Hz and at once after a hold reference replaced it; the NMPC samples the spline of
+        // the last plan in between.
+        if (step % kYawEvery == 0 || !yaw_planned) {
+          yaw_planned = true;
           ScopedTimer timer(summary.timing["yaw"]);
           yaw::YawRequest req;
           req.trajectory = &plan.trajectory;
