@@ -587,6 +587,42 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     ring_cfg.min_hole_clearance_m = 0.3;
   }
   const tracking::RingDetector ring_detector(ring_cfg);
+  // The map the detector's hole-clearance test reads. A ring's centre is a hole the scans see
+  // through; circles drawn on the MID360's scan curves on a wall are centred on the wall. The
+  // planner's ESDF alone let those through wherever it has no information: beyond its 10 m
+  // window (maze phantoms 5.5–8 m ahead of or behind the drone) and in cells never observed
+  // (an unobserved wall is free to the ESDF). So: an unobserved centre cell is no evidence of
+  // a hole (distance 0); in the local window the ESDF decides; beyond it, the nearest occupied
+  // cell of the global grid within the clearance (brute force over its 0.2 m cells).
+  struct HoleEvidenceMap final : DistanceField {
+    const mapping::Esdf& esdf;
+    const mapping::OccupancyGrid& local;
+    const mapping::OccupancyGrid& global;
+    double reach_m;
+    HoleEvidenceMap(const mapping::Esdf& e, const mapping::OccupancyGrid& l, const mapping::OccupancyGrid& g, double r)
+        : esdf(e), local(l), global(g), reach_m(r) {}
+    bool contains(const Eigen::Vector3d& p) const override { return esdf.contains(p) || global.contains(p); }
+    double distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override {
+      if (gradient) gradient->setZero();
+      if (esdf.contains(p) && local.contains(p)) {
+        return local.state(p) == mapping::CellState::kUnknown ? 0.0 : esdf.distance(p);
+      }
+      if (!global.contains(p) || global.state(p) == mapping::CellState::kUnknown) return 0.0;
+      const double res = global.resolution();
+      const int k = static_cast<int>(std::ceil(reach_m / res));
+      const Eigen::Vector3i c = global.global_index(p);
+      double best = reach_m;
+      for (int dz = -k; dz <= k; ++dz)
+        for (int dy = -k; dy <= k; ++dy)
+          for (int dx = -k; dx <= k; ++dx) {
+            const Eigen::Vector3i g = c + Eigen::Vector3i(dx, dy, dz);
+            if (global.state_at(g) != mapping::CellState::kOccupied) continue;
+            best = std::min(best, std::max(0.0, (global.cell_center(g) - p).norm() - 0.5 * res));
+          }
+      return best;
+    }
+  };
+  const HoleEvidenceMap hole_map(esdf, local_grid, global_grid, ring_cfg.min_hole_clearance_m);
   tracking::RingTracker ring_tracker;
 
   traj::Config traj_cfg;
@@ -858,7 +894,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           ScopedTimer timer(summary.timing["tracking"]);
           // The whole frame: the tracker's gate only associates (a window around the current
           // track would keep the true ring out once a phantom is locked).
-          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, std::nullopt, &esdf);
+          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, std::nullopt, &hole_map);
           // The detector's model of which places it can see now: a track outside the sensor's
           // field of view or beyond the usable range is neither confirmed nor refuted by a miss.
           const Eigen::Isometry3d T_world_body_now = use_lio ? odometry_in_world().T_world_body : T_world_body_true;
@@ -872,43 +908,6 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
             return mount_visibility.is_visible(rel, yaw_now) ? ring_tracker.config().p_detect : 0.0;
           };
           ring_tracker.update(t, det, frame);
-          if (const char* dump_dir = std::getenv("EAROL_TMP_RING_DUMP")) {  // TEMP debug
-            const OdometryState st_dbg = odometry_in_world();
-            const Eigen::Isometry3d T_wl_dbg = st_dbg.T_world_body * T_body_lidar;
-            const Eigen::Isometry3d T_wl_true_dbg = T_world_body_true * T_body_lidar;
-            const std::string fn = std::string(dump_dir) + "/f_" + std::to_string(static_cast<long>(t * 1000 + 0.5)) + ".txt";
-            FILE* f = std::fopen(fn.c_str(), "w");
-            if (f) {
-              const Eigen::Vector3d rc = target ? target->ring_center_world(t) : Eigen::Vector3d::Constant(NAN);
-              std::fprintf(f, "H %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f %.4f\n", t,
-                           origin_world.x(), origin_world.y(), origin_world.z(), T_wl_true_dbg.translation().x(),
-                           T_wl_true_dbg.translation().y(), T_wl_true_dbg.translation().z(), rc.x(), rc.y(), rc.z(),
-                           st_dbg.omega_body.x(), st_dbg.omega_body.y(), st_dbg.omega_body.z(), st_dbg.v_world.x(),
-                           st_dbg.v_world.y(), st_dbg.v_world.z());
-              const Eigen::Matrix3d R = T_wl_dbg.linear(), Rt = T_wl_true_dbg.linear();
-              std::fprintf(f, "R %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1),
-                           R(1, 2), R(2, 0), R(2, 1), R(2, 2));
-              std::fprintf(f, "T %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", Rt(0, 0), Rt(0, 1), Rt(0, 2), Rt(1, 0),
-                           Rt(1, 1), Rt(1, 2), Rt(2, 0), Rt(2, 1), Rt(2, 2));
-              const double blind_sq_dbg = vehicle.lidar.blind_radius_m * vehicle.lidar.blind_radius_m;
-              for (std::size_t i = 0; i < registered_scan.points.size(); ++i) {
-                const LidarPoint& lp = registered_scan.points[i];
-                if (static_cast<double>(lp.position().squaredNorm()) < blind_sq_dbg) continue;
-                const Eigen::Vector3d pw = T_wl_dbg * lp.position();
-                const int id = i < registered_truth.object_id.size() ? registered_truth.object_id[i] : -99;
-                const bool is_ring = std::find(target_ids.ring_ids.begin(), target_ids.ring_ids.end(), id) != target_ids.ring_ids.end();
-                std::fprintf(f, "P %.4f %.4f %.4f %d %d %.5f %.4f %.4f %.4f\n", pw.x(), pw.y(), pw.z(), is_ring ? 1 : 0, id,
-                             lp.time_offset_s, lp.x, lp.y, lp.z);
-              }
-              for (const tracking::RingDetection& d : det.rings) {
-                std::fprintf(f, "D %.4f %.4f %.4f %d %.4f %d %d %.2f\n", d.center_world.x(), d.center_world.y(),
-                             d.center_world.z(), esdf.contains(d.center_world) ? 1 : 0, esdf.distance(d.center_world),
-                             d.inliers, d.hole_free_returns, d.predicted_returns);
-              }
-              std::fprintf(f, "M %s\n", det.message.c_str());
-              std::fclose(f);
-            }
-          }
           // Evaluation against the simulator's labels (never fed back).
           const Eigen::Vector3d origin_true = (T_world_body_true * T_body_lidar).translation();
           const std::optional<Eigen::Vector3d> ring =

@@ -186,7 +186,9 @@ TEST(RingDetector, CentreHeightBandAndHoleClearance) {
   EXPECT_FALSE(found(cfg, nullptr));
   const et::RingDetectionResult off = et::RingDetector(cfg).detect(scan, origin);
   EXPECT_FALSE(off.detected());
-  EXPECT_NE(off.message.find("centre-height band"), std::string::npos) << off.message;
+  // Hypotheses centred off the band are no longer scored at all, so the reason given is the
+  // one of whatever circle of the cluster came closest.
+  EXPECT_FALSE(off.message.empty());
 
   et::RingDetectorConfig hole;
   hole.min_hole_clearance_m = 0.3;

@@ -105,8 +105,13 @@ TEST(RingTracker, OneStepMatchesTheKalmanClosedForm) {
   EXPECT_NEAR(tr.P(3, 3), Pvv - kv * Ppv, 1e-12);
   EXPECT_NEAR(tr.P(0, 3), (1 - kp) * Ppv, 1e-12);
   // The score of that one associated detection, from Blackman's formula written out per axis:
-  // ΔL = ln P_D + ln N(z; ẑ, S) − ln λ, S = diag(S, S, S), ẑ = (1, 2, 3).
-  const double log_n = -0.5 * (y * y / S + 3.0 * std::log(2.0 * M_PI * S));
+  // ΔL = ln P_D + ln N(z; ẑ, S) − ln λ, S = diag(S, S, S_z), ẑ = (1, 2, 3); the vertical axis
+  // has its own velocity prior and process noise.
+  const double svz2 = std::pow(cfg.initial_vertical_velocity_sigma_mps, 2),
+               qz = cfg.vertical_accel_noise_psd;
+  const double S_z = sm2 + dt * dt * svz2 + qz * dt * dt * dt / 3.0 + sm2;
+  const double log_n =
+      -0.5 * (y * y / S + 2.0 * std::log(2.0 * M_PI * S) + std::log(2.0 * M_PI * S_z));
   EXPECT_NEAR(tr.score,
               cfg.score_forgetting * cfg.birth_score + std::log(cfg.p_detect) + log_n -
                   std::log(cfg.clutter_density_per_m3),
@@ -501,6 +506,8 @@ TEST(RingTracker, NoiseFreeConstantVelocityMatchesBatchLeastSquares) {
   // (p_N, v) is J A⁻¹ Jᵀ with A the normal matrix and J = [1 t_N; 0 1].
   et::RingTrackerConfig cfg;
   cfg.accel_noise_psd = 1e-12;
+  cfg.vertical_accel_noise_psd = 1e-12;
+  cfg.initial_vertical_velocity_sigma_mps = 0.5;  // a prior wide enough for v_z = 0.1
   et::RingTracker tracker(cfg);
   const Vector3d p0(1.0, -2.0, 1.2), v(0.8, -0.5, 0.1);
   const int frames = 25;
@@ -509,9 +516,10 @@ TEST(RingTracker, NoiseFreeConstantVelocityMatchesBatchLeastSquares) {
   ASSERT_TRUE(tracker.has_track());
   const earol::TargetEstimate& e = tracker.estimate();
   const double sm2 = std::pow(cfg.measurement_sigma_m, 2);
-  const double sv2 = std::pow(cfg.initial_velocity_sigma_mps, 2);
   const double tN = t_of(frames - 1);
   for (int axis = 0; axis < 3; ++axis) {
+    const double sv2 = std::pow(
+        axis == 2 ? cfg.initial_vertical_velocity_sigma_mps : cfg.initial_velocity_sigma_mps, 2);
     Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
     Eigen::Vector2d b = Eigen::Vector2d::Zero();
     for (int k = 0; k < frames; ++k) {
@@ -534,6 +542,39 @@ TEST(RingTracker, NoiseFreeConstantVelocityMatchesBatchLeastSquares) {
     EXPECT_NEAR(e.v_world(axis), v(axis), 5e-3) << axis;
     EXPECT_NEAR(e.p_world(axis), p0(axis) + v(axis) * tN, 1e-3) << axis;
   }
+}
+
+TEST(RingTracker, HeightNoiseIsNotReadAsVerticalMotion) {
+  // A ground vehicle at 1 m/s with its ring at 1.3 m, detections with 5 cm height noise
+  // (fits of a sparse ring): the default vertical model keeps v_z near zero (worst 0.11 m/s,
+  // height within 6.5 cm), where the horizontal one (q = 1) followed the noise (0.8 m/s, 10 cm).
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  const auto run = [&](double q_z, double sv_z) {
+    et::RingTrackerConfig cfg;
+    cfg.vertical_accel_noise_psd = q_z;
+    cfg.initial_vertical_velocity_sigma_mps = sv_z;
+    et::RingTracker tracker(cfg);
+    rng.seed(7);
+    double worst_z = 0.0, worst_vz = 0.0;
+    for (int k = 0; k < 100; ++k) {
+      const Vector3d z(1.0 * t_of(k), 0.5, 1.3 + noise(rng));
+      tracker.update(t_of(k), frame({z}));
+      if (!tracker.has_track() || k < 10) continue;
+      worst_z = std::max(worst_z, std::abs(tracker.estimate().p_world.z() - 1.3));
+      worst_vz = std::max(worst_vz, std::abs(tracker.estimate().v_world.z()));
+    }
+    EXPECT_TRUE(tracker.has_track());
+    return std::make_pair(worst_z, worst_vz);
+  };
+  const et::RingTrackerConfig defaults;
+  const auto [z_def, vz_def] = run(defaults.vertical_accel_noise_psd,
+                                   defaults.initial_vertical_velocity_sigma_mps);
+  const auto [z_iso, vz_iso] = run(defaults.accel_noise_psd, defaults.initial_velocity_sigma_mps);
+  EXPECT_LT(z_def, 0.08);
+  EXPECT_LT(vz_def, 0.15);
+  EXPECT_GT(vz_iso, 4.0 * vz_def);
+  EXPECT_GT(z_iso, 1.3 * z_def);
 }
 
 // --- Static-clutter prior, bounded track set.

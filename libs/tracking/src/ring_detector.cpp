@@ -470,6 +470,9 @@ int upright_circles(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, double
   return 2;
 }
 
+/// Margin of the centre-height band applied to RANSAC hypotheses before refinement [m].
+constexpr double kHeightSlackM = 0.1;
+
 /// RANSAC over minimal samples whose points are at most a diameter apart: 3-point circles
 /// (any orientation within the tilt limit, radius within the tolerance) alternating, when the
 /// tilt limit allows upright rings, with 2-point upright circles of the known radius. The
@@ -530,6 +533,12 @@ CircleModel ransac_circle(const Points& pts, const std::vector<int>& thin,
     }
     for (int h = 0; h < count; ++h) {
       CircleModel& m = models[static_cast<std::size_t>(h)];
+      // The ring rides at a known height: circles centred off the band (with a margin for the
+      // refinement to move them) are not worth scoring, and would crowd out the ring's own
+      // hypotheses in a cluster shared with walls, pilasters and its chassis.
+      if (m.center.z() < c.center_z_min_m - kHeightSlackM ||
+          m.center.z() > c.center_z_max_m + kHeightSlackM)
+        continue;
       count_support(pts, m, c);
       if (m.inliers >= 3) keep(m);
       if (m.score <= best.score) continue;
@@ -562,6 +571,8 @@ enum Reject {
   kHoleNotFree,
   kSeeThrough,
   kArcGap,
+  kHeight,
+  kOnSurface,
   kRejectCount
 };
 const char* reject_name(int r) {
@@ -594,6 +605,10 @@ const char* reject_name(int r) {
       return "rays pass where the band should be";
     case kArcGap:
       return "one contiguous arc";
+    case kHeight:
+      return "centre off the height band";
+    case kOnSurface:
+      return "centre on a mapped surface";
     default:
       return "other";
   }
@@ -865,7 +880,7 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
                                            const Points& scene,
                                            const Eigen::Vector3d& sensor_origin_world,
                                            const RingDetectorConfig& c, double usable_range_m,
-                                           int& reason) {
+                                           const DistanceField* map, int& reason) {
   reason = kTooFewInliers;
   if (model.inliers < 3) return std::nullopt;
   Eigen::Vector3d center = model.center, normal = model.normal;
@@ -959,6 +974,16 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
     std::nth_element(axial.begin(), axial.begin() + static_cast<std::ptrdiff_t>(k), axial.end());
     center += normal * (axial[k] - 0.5 * c.ring_band_m);
   }
+
+  // Where the target can be: its centre height, and a hollow centre on the map. Checked per
+  // hypothesis, so that a circle drawn on a pilaster or the chassis next to the ring does not
+  // hide the ring's own (next-best) hypothesis.
+  reason = kHeight;
+  if (center.z() < c.center_z_min_m || center.z() > c.center_z_max_m) return std::nullopt;
+  reason = kOnSurface;
+  if (map != nullptr && c.min_hole_clearance_m > 0.0 && map->contains(center) &&
+      map->distance(center) < c.min_hole_clearance_m)
+    return std::nullopt;
 
   // The sensor model: at this range and aspect the band gives about `predicted` returns in a
   // frame; clutter at the MID360's sparse density matches a 1 m circle with 6 returns as
@@ -1055,7 +1080,7 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
 std::optional<RingDetection> fit_ring(const Points& pts, const Points& scene,
                                       const Eigen::Vector3d& sensor_origin_world,
                                       const RingDetectorConfig& c, double usable_range_m,
-                                      std::mt19937& rng, int& reason) {
+                                      const DistanceField* map, std::mt19937& rng, int& reason) {
   const Points sub = voxel_downsample(pts, c.ransac_voxel_m);
   std::vector<CircleModel> top;
   ransac_circle(sub, thin_points(sub, pts, 0.15, 0.035), c, rng, &top,
@@ -1064,7 +1089,7 @@ std::optional<RingDetection> fit_ring(const Points& pts, const Points& scene,
   for (std::size_t h = 0; h < top.size(); ++h) {
     int why = kTooFewInliers;
     std::optional<RingDetection> det =
-        fit_ring_from(top[h], pts, scene, sensor_origin_world, c, usable_range_m, why);
+        fit_ring_from(top[h], pts, scene, sensor_origin_world, c, usable_range_m, map, why);
     if (det) return det;
     if (h == 0) reason = why;
   }
@@ -1232,7 +1257,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     for (int i : cand) pts.push_back(cloud[static_cast<std::size_t>(i)]);
     int reason = 0;
     const std::optional<RingDetection> det =
-        fit_ring(pts, scene, sensor_origin_world, c, usable_range_m_, rng, reason);
+        fit_ring(pts, scene, sensor_origin_world, c, usable_range_m_, map, rng, reason);
     if (det)
       result.rings.push_back(*det);
     else
@@ -1249,16 +1274,6 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     if (!duplicate) unique.push_back(d);
   }
   result.rings.swap(unique);
-  // 8. Where the target can be: its centre height, and a hollow centre on the map.
-  const auto implausible = [&](const RingDetection& d) {
-    const Eigen::Vector3d& p = d.center_world;
-    return p.z() < c.center_z_min_m || p.z() > c.center_z_max_m ||
-           (map != nullptr && c.min_hole_clearance_m > 0.0 && map->contains(p) &&
-            map->distance(p) < c.min_hole_clearance_m);
-  };
-  const std::size_t fitted = result.rings.size();
-  result.rings.erase(std::remove_if(result.rings.begin(), result.rings.end(), implausible), result.rings.end());
-  const std::size_t implausible_count = fitted - result.rings.size();
   if (!result.rings.empty()) {
     result.status = RingDetectionResult::Status::kDetected;
     return result;
@@ -1272,8 +1287,6 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
       msg << ", " << rejected[static_cast<std::size_t>(r)] << " " << reject_name(r);
   msg << "; " << too_small << " clusters too small, " << too_large
       << " too large after wall removal";
-  if (implausible_count > 0)
-    msg << "; " << implausible_count << " fitted rings off the centre-height band or centred on a surface";
   msg << ")";
   result.message = msg.str();
   return result;

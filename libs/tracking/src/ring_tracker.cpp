@@ -18,6 +18,13 @@ void RingTrackerConfig::validate() const {
               "ring_tracker.accel_noise_psd must be positive, got " << accel_noise_psd);
   EAROL_CHECK(measurement_sigma_m > 0.0 && std::isfinite(measurement_sigma_m),
               "ring_tracker.measurement_sigma_m must be positive, got " << measurement_sigma_m);
+  EAROL_CHECK(vertical_accel_noise_psd > 0.0 && std::isfinite(vertical_accel_noise_psd),
+              "ring_tracker.vertical_accel_noise_psd must be positive, got "
+                  << vertical_accel_noise_psd);
+  EAROL_CHECK(initial_vertical_velocity_sigma_mps > 0.0 &&
+                  std::isfinite(initial_vertical_velocity_sigma_mps),
+              "ring_tracker.initial_vertical_velocity_sigma_mps must be positive, got "
+                  << initial_vertical_velocity_sigma_mps);
   EAROL_CHECK(initial_velocity_sigma_mps > 0.0 && std::isfinite(initial_velocity_sigma_mps),
               "ring_tracker.initial_velocity_sigma_mps must be positive, got "
                   << initial_velocity_sigma_mps);
@@ -86,14 +93,17 @@ constexpr double kTimeEpsilonS = 1e-9;
 constexpr double kLog2Pi = 1.8378770664093454836;  // ln(2π)
 
 /// Constant-velocity transition and white-acceleration process noise over dt.
-void cv_model(double dt, double q, Mat6& F, Mat6& Q) {
+void cv_model(double dt, double q_xy, double q_z, Mat6& F, Mat6& Q) {
   F.setIdentity();
   F.block<3, 3>(0, 3) = dt * Eigen::Matrix3d::Identity();
+  // Per axis: the horizontal axes with q_xy, the vertical one with q_z (a ground vehicle's ring
+  // keeps its height).
+  const Eigen::Vector3d q(q_xy, q_xy, q_z);
   Q.setZero();
-  Q.block<3, 3>(0, 0) = q * dt * dt * dt / 3.0 * Eigen::Matrix3d::Identity();
-  Q.block<3, 3>(0, 3) = q * dt * dt / 2.0 * Eigen::Matrix3d::Identity();
+  Q.block<3, 3>(0, 0) = (q * dt * dt * dt / 3.0).asDiagonal();
+  Q.block<3, 3>(0, 3) = (q * dt * dt / 2.0).asDiagonal();
   Q.block<3, 3>(3, 0) = Q.block<3, 3>(0, 3);
-  Q.block<3, 3>(3, 3) = q * dt * Eigen::Matrix3d::Identity();
+  Q.block<3, 3>(3, 3) = (q * dt).asDiagonal();
 }
 
 /// Kalman update with H = [I 0] in Joseph form (kept symmetric positive definite).
@@ -155,7 +165,7 @@ void RingTracker::predict_tracks(Seconds stamp_s) {
   const double dt = has_stamp_ ? stamp_s - last_stamp_s_ : 0.0;
   if (dt <= 0.0) return;
   Mat6 F, Q;
-  cv_model(dt, config_.accel_noise_psd, F, Q);
+  cv_model(dt, config_.accel_noise_psd, config_.vertical_accel_noise_psd, F, Q);
   for (Track& t : tracks_) {
     t.x = F * t.x;
     t.P = F * t.P * F.transpose() + Q;
@@ -339,8 +349,10 @@ TrackerUpdate RingTracker::update(Seconds stamp_s, const RingDetectionResult& de
     t.x.head<3>() = candidates_[j].z;
     t.P.setZero();
     t.P.block<3, 3>(0, 0) = R;
-    t.P.block<3, 3>(3, 3) =
-        std::pow(config_.initial_velocity_sigma_mps, 2) * Eigen::Matrix3d::Identity();
+    t.P.block<3, 3>(3, 3) = Eigen::Vector3d(std::pow(config_.initial_velocity_sigma_mps, 2),
+                                             std::pow(config_.initial_velocity_sigma_mps, 2),
+                                             std::pow(config_.initial_vertical_velocity_sigma_mps, 2))
+                                 .asDiagonal();
     t.born_s = stamp_s;
     t.last_detection_s = stamp_s;
     t.detections = 1;
@@ -434,7 +446,8 @@ TargetEstimate RingTracker::predict(Seconds stamp_s) const {
   TargetEstimate e = estimate_;
   if (!e.tracked || stamp_s <= last_stamp_s_) return e;
   Mat6 F, Q;
-  cv_model(stamp_s - last_stamp_s_, config_.accel_noise_psd, F, Q);
+  cv_model(stamp_s - last_stamp_s_, config_.accel_noise_psd, config_.vertical_accel_noise_psd, F,
+           Q);
   Vec6 x;
   x << e.p_world, e.v_world;
   x = F * x;

@@ -12,8 +12,9 @@
 ///
 /// Per track:
 ///  - state x = [p; v] in the world frame, a constant-velocity Kalman filter with
-///    white-acceleration process noise of spectral density q [m²/s³]:
-///    Q = q [dt³/3 I, dt²/2 I; dt²/2 I, dt I]; measurement z = p + noise, H = [I 0];
+///    white-acceleration process noise of spectral density q [m²/s³] per axis (q_z ≪ q_xy:
+///    a ground vehicle keeps its ring's height): Q = [dt³/3 D, dt²/2 D; dt²/2 D, dt D],
+///    D = diag(q_xy, q_xy, q_z); measurement z = p + noise, H = [I 0];
 ///  - association by a χ² gate on the innovation, greedy global nearest neighbour over all
 ///    (track, detection) pairs in order of the negative log-likelihood;
 ///  - confirmation by M-of-N: at least `confirm_hits` associated detections in the last
@@ -54,7 +55,13 @@ namespace earol::tracking {
 
 /// Parameters of `RingTracker`.
 struct RingTrackerConfig {
-  double accel_noise_psd = 1.0;             ///< q of the white-acceleration model [m²/s³]
+  double accel_noise_psd = 1.0;             ///< q of the horizontal white acceleration [m²/s³]
+  /// q of the vertical white acceleration [m²/s³]: the ring rides on a ground vehicle at a
+  /// fixed height, so its height changes only with the terrain; with the horizontal q the
+  /// filter read the detector's centre noise as vertical motion (maze tracks up to z 1.9 m
+  /// for a ring at 1.3 m).
+  double vertical_accel_noise_psd = 0.01;
+  double initial_vertical_velocity_sigma_mps = 0.05;  ///< prior on v_z at birth [m/s]
   double measurement_sigma_m = 0.04;        ///< detection centre noise, per axis [m]
   double initial_velocity_sigma_mps = 1.5;  ///< prior on v at birth (UGV max 1.5 m/s) [m/s]
   double gate_chi2 = 16.27;                 ///< Mahalanobis² association gate, 3 dof (99.9 %)
