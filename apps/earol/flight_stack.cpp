@@ -15,6 +15,7 @@
 #include "earol/lio/odometry.hpp"
 #include "earol/mapping/entropy_map.hpp"
 #include "earol/mapping/esdf.hpp"
+#include "earol/mapping/observed_clearance.hpp"
 #include "earol/mapping/occupancy_grid.hpp"
 #include "earol/mapping/voxel_filter.hpp"
 #include "earol/nmpc/flight_fsm.hpp"
@@ -594,35 +595,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   // (an unobserved wall is free to the ESDF). So: an unobserved centre cell is no evidence of
   // a hole (distance 0); in the local window the ESDF decides; beyond it, the nearest occupied
   // cell of the global grid within the clearance (brute force over its 0.2 m cells).
-  struct HoleEvidenceMap final : DistanceField {
-    const mapping::Esdf& esdf;
-    const mapping::OccupancyGrid& local;
-    const mapping::OccupancyGrid& global;
-    double reach_m;
-    HoleEvidenceMap(const mapping::Esdf& e, const mapping::OccupancyGrid& l, const mapping::OccupancyGrid& g, double r)
-        : esdf(e), local(l), global(g), reach_m(r) {}
-    bool contains(const Eigen::Vector3d& p) const override { return esdf.contains(p) || global.contains(p); }
-    double distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override {
-      if (gradient) gradient->setZero();
-      if (esdf.contains(p) && local.contains(p)) {
-        return local.state(p) == mapping::CellState::kUnknown ? 0.0 : esdf.distance(p);
-      }
-      if (!global.contains(p) || global.state(p) == mapping::CellState::kUnknown) return 0.0;
-      const double res = global.resolution();
-      const int k = static_cast<int>(std::ceil(reach_m / res));
-      const Eigen::Vector3i c = global.global_index(p);
-      double best = reach_m;
-      for (int dz = -k; dz <= k; ++dz)
-        for (int dy = -k; dy <= k; ++dy)
-          for (int dx = -k; dx <= k; ++dx) {
-            const Eigen::Vector3i g = c + Eigen::Vector3i(dx, dy, dz);
-            if (global.state_at(g) != mapping::CellState::kOccupied) continue;
-            best = std::min(best, std::max(0.0, (global.cell_center(g) - p).norm() - 0.5 * res));
-          }
-      return best;
-    }
-  };
-  const HoleEvidenceMap hole_map(esdf, local_grid, global_grid, ring_cfg.min_hole_clearance_m);
+  const mapping::ObservedClearance hole_map(esdf, local_grid, global_grid,
+                                            std::max(ring_cfg.min_hole_clearance_m, global_cfg.resolution_m));
   tracking::RingTracker ring_tracker;
 
   traj::Config traj_cfg;
