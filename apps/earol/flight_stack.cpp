@@ -614,11 +614,21 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
 
   yaw::Config yaw_cfg;
   yaw_cfg.mode = yaw::yaw_mode_from_string(cfg.yaw_mode == "perception" ? "perception_aware" : cfg.yaw_mode);
-  // The view constraint (yaw::Config::view_*): the foot of the column 1 s ahead on the
-  // trajectory, from the ground up to the flight altitude, stays in the tilted MID360's field
-  // of view; walls stand on the ground, so a wall there is seen. Behind, the mount still sees
-  // the ground a few metres away, so a target behind the vehicle can be kept in view.
+  // The view constraint (yaw::Config::view_*), what the way ahead must show:
+  //  - planning in the loop (the local planner flies into space it has just seen): the point
+  //    1 s ahead on the trajectory, at the flight altitude, stays in the tilted MID360's field
+  //    of view (about ±96° of azimuth off the direction of travel). With only the column's foot
+  //    required, outdoor explore seeds 4 and 8 looked away from the way ahead and clipped
+  //    obstacles (clearance −0.35 / −0.04 m; 10/10 flights clean with the altitude point);
+  //  - a fixed route (planned on the known world, not on what the sensor sees): the foot of
+  //    the column from the ground up to that point is enough (walls stand on the ground, so
+  //    a wall there is seen), and behind, where the mount sees the ground a few metres away,
+  //    a target behind the vehicle can be kept in view.
   yaw_cfg.view_ground_z_m = ground_z;
+  if (!cfg.fixed_route) {
+    yaw_cfg.view_samples = 1;
+    yaw_cfg.view_required_samples = 1;
+  }
   yaw::YawPlanner yaw_planner(yaw_cfg);
   // The exploration term through the mount's field of view, from each layer's planned
   // position (EAROL Eq. (cost), first term), on the local planning grid.
