@@ -146,11 +146,21 @@ def main():
         if e is None:
             continue
         ax.plot(e["t_s"], e["angle_off_center_deg"], color=color, lw=0.8, label=f"{mode} yaw")
+        if mode == "perception" and "line_of_sight" in e:
+            # Steps the metrics do not count: the ring out of line of sight or modelled range.
+            t, los = e["t_s"], e["line_of_sight"]
+            start = None
+            for i, v in enumerate(los + [1.0]):
+                if v == 0.0 and start is None:
+                    start = t[i]
+                elif v != 0.0 and start is not None:
+                    ax.axvspan(start, t[min(i, len(t) - 1)], color="gray", alpha=0.15, lw=0)
+                    start = None
     ax.axhline(32, color="gray", ls=":", lw=0.8, label="paper: perception ≤ 32°")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("target angle off FOV centre [deg]")
     ax.set_ylim(0, 185)
-    ax.set_title(f"tracking error over time, seed {s0}{quick}", fontsize=9)
+    ax.set_title(f"tracking error over time, seed {s0} (shaded: ring out of line of sight or range, not counted){quick}", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(fig_dir, "fig6_tracking_error.png"), dpi=130)
