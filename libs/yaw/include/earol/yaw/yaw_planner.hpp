@@ -74,10 +74,6 @@ struct Config {
   double view_ground_z_m = 0.0;   ///< world height of the ground under the way ahead [m]
   int view_samples = 5;           ///< points on the look-ahead segment, 1 … 100
   int view_required_samples = 1;  ///< of them that must be visible; 0 switches the constraint off
-  /// Superseded by the view constraint above and **ignored**; kept only so that existing
-  /// callers compile. Remove from callers.
-  double flight_view_deg = 90.0;
-  double flight_view_weight = 0.0;  ///< ignored, see flight_view_deg
 
   /// FOV entropy histogram of `MountEntropySource` (mount_entropy_source.hpp).
   int fov_azimuth_bins = 360;          ///< world azimuth bins over 2π, 36 … 3600
