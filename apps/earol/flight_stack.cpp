@@ -110,7 +110,7 @@ std::vector<Eigen::Vector3d> mission_goals(const sim::World& world, const std::s
 }
 
 /// The heading the drone rests at before take-off: the world's, except on the maze's track
-/// mission, where it faces the target vehicle parked beside it in the start bay (north), as an
+/// mission, where it faces the target vehicle parked north of it in the start bay, as an
 /// operator sets a drone down facing what it is to follow.
 double mission_start_yaw_rad(const sim::World& world, const std::string& mission) {
   if (world.info().name == "maze" && mission == "track") return 0.5 * kPi;
@@ -122,9 +122,9 @@ double mission_start_yaw_rad(const sim::World& world, const std::string& mission
 ///    start bay 1.8 m in front of the drone (mission_start_yaw_rad), it sets off 1 s after the
 ///    drone's route starts and follows it down the corridor at 0.8–1.0 m/s (seed): beside the
 ///    drone's direction of travel at first, behind it for the rest of the route, so that the
-///    drone must turn away from its direction of travel to keep the ring in view. The ring's axis is turned 45° off the vehicle's lateral
-///    axis, so that from behind it shows an ellipse instead of its edge and its 1 m diameter
-///    spans 0.71 m across the 1.6 m corridor;
+///    drone must turn away from its direction of travel to keep the ring in view. The ring's
+///    axis is turned 45° off the vehicle's lateral axis, so that from behind it shows an
+///    ellipse instead of its edge and its 1 m diameter spans 0.71 m across the 1.6 m corridor;
 ///  - outdoor: the site's own ground vehicle (looping south of the open-air maze).
 sim::GroundTarget make_target(const sim::World& world, std::uint64_t seed, double route_start_s) {
   const std::string& name = world.info().name;
@@ -281,12 +281,6 @@ std::vector<Eigen::Vector3i> observable_cells(const sim::World& static_world, co
     }
   }
   return cells;
-}
-
-/// Binary entropy [bit] of an occupancy probability (unknown = 0.5 → 1 bit).
-double binary_entropy_bits(double p) {
-  if (p <= 0.0 || p >= 1.0) return 0.0;
-  return -(p * std::log2(p) + (1.0 - p) * std::log2(1.0 - p));
 }
 
 /// Angle of the target off the FOV centre (the body's forward axis), horizontally [rad].
@@ -686,7 +680,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   }
   auto observable_entropy = [&]() {
     double bits = 0.0;
-    for (const Eigen::Vector3i& c : observable) bits += binary_entropy_bits(global_grid.probability_at(c));
+    for (const Eigen::Vector3i& c : observable) bits += mapping::binary_entropy_bits(global_grid.probability_at(c));
     return bits;
   };
   bool replan_now = false;        // a new goal: replan at the next control step
@@ -1311,17 +1305,19 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   }
   if (ring_frames > 0) summary.ring_detected_pct = 100.0 * ring_detections / ring_frames;
   if (ring_detections > 0) summary.ring_false_detection_pct = 100.0 * ring_false_detections / ring_detections;
-  if (!log.global_entropy_bits.empty()) {
-    summary.final_global_entropy_bits = log.global_entropy_bits.back();
+  // Final value and run mean of an entropy series (1 Hz samples).
+  auto final_and_mean = [](const std::vector<double>& series, double& final_bits, double& mean_bits) {
+    final_bits = series.back();
     double sum = 0.0;
-    for (double b : log.global_entropy_bits) sum += b;
-    summary.mean_global_entropy_bits = sum / static_cast<double>(log.global_entropy_bits.size());
+    for (double b : series) sum += b;
+    mean_bits = sum / static_cast<double>(series.size());
+  };
+  if (!log.global_entropy_bits.empty()) {
+    final_and_mean(log.global_entropy_bits, summary.final_global_entropy_bits, summary.mean_global_entropy_bits);
   }
   if (!log.observable_entropy_bits.empty()) {
-    summary.final_observable_entropy_bits = log.observable_entropy_bits.back();
-    double sum = 0.0;
-    for (double b : log.observable_entropy_bits) sum += b;
-    summary.mean_observable_entropy_bits = sum / static_cast<double>(log.observable_entropy_bits.size());
+    final_and_mean(log.observable_entropy_bits, summary.final_observable_entropy_bits,
+                   summary.mean_observable_entropy_bits);
     for (const Eigen::Vector3i& c : observable) {
       if (global_grid.state_at(c) != mapping::CellState::kUnknown) ++summary.entropy_new_observed_cells;
     }
