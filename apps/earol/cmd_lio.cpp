@@ -1,5 +1,5 @@
-// `earol lio --bag X.bag [--config FILE] --out DIR`: run the LiDAR-inertial odometry over a
-// ROS 1 bag as fast as it goes and write DIR/trajectory.tum (T_world_body), DIR/map.pcd (the
+// `earol lio --bag X [--config FILE] --out DIR`: run the LiDAR-inertial odometry over a
+// recording (ROS 1 bag, rosbag2 folder, .db3 or .mcap) as fast as it goes and write DIR/trajectory.tum (T_world_body), DIR/map.pcd (the
 // separate downsampled global map) and DIR/stats.json.
 #include <cstdio>
 #include <memory>
@@ -8,6 +8,7 @@
 
 #include "app_common.hpp"
 #include "bag_index.hpp"
+#include "earol/io/bag_reader.hpp"
 #include "earol/io/lio_yaml.hpp"
 #include "earol/io/rosbag.hpp"
 #include "earol/io/vehicle_config.hpp"
@@ -18,12 +19,15 @@
 namespace earol::app {
 
 void add_lio_command(CLI::App& app, CommandRunner& runner) {
-  CLI::App* cmd = app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 bag");
+  CLI::App* cmd = app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 or ROS 2 recording");
   struct Options {
     std::string bag, config, out, json, platform, mount = "tilted", mode = "earol";
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("--bag", o->bag, "ROS 1 bag with IMU and LiDAR topics")->required();
+  cmd->add_option("--bag", o->bag,
+                  "recording with IMU and LiDAR topics: ROS 1 bag, rosbag2 folder, .db3 or .mcap "
+                  "(told by content)")
+      ->required();
   cmd->add_option("--config", o->config,
                   "LIO YAML (FAST-LIO keys + earol section, e.g. config/lio/mid360_tilted.yaml)");
   cmd->add_option("--out", o->out, "output folder")->required();
@@ -49,10 +53,12 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       lio::Odometry odom(rc.lio);
       lio::RunRecorder rec;
       rec.attach(odom);
-      // Progress by message index: the bag's index says how many IMU and LiDAR messages
-      // there are (unknown for an unindexed bag: then only the counts are shown).
+      // Progress by message index: a ROS 1 bag's index says how many IMU and LiDAR messages
+      // there are (unknown for other formats and an unindexed bag: then only counts are shown).
       const std::optional<std::size_t> total_messages =
-          indexed_message_count(o->bag, {rc.source.imu_topic, rc.source.lidar_topic});
+          io::detect_bag_format(o->bag) == io::BagFormat::kRos1
+              ? indexed_message_count(o->bag, {rc.source.imu_topic, rc.source.lidar_topic})
+              : std::nullopt;
       Progress progress("lio");
       std::size_t messages = 0, scans_read = 0;
       double first_stamp = -1.0, last_stamp = -1.0;
@@ -86,6 +92,7 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       write_lio_outputs(o->out, odom, rec);
       nlohmann::json stats = lio_stats_json(odom, rec);
       stats["bag"] = o->bag;
+      stats["bag_format"] = report.format;
       stats["imu_messages"] = report.imu_messages;
       stats["lidar_messages"] = report.lidar_messages;
       stats["skipped_messages"] = report.skipped_messages;

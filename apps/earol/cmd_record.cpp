@@ -1,5 +1,6 @@
 // `earol record`: fly a path through a world with the simulated MID360 and IMU and write a
-// ROS 1 bag (/livox/imu, /livox/lidar, /ground_truth) plus X.gt.tum (DESIGN.md contract).
+// ROS 1 bag or an MCAP file (ROS 2: /livox/imu, /livox/lidar, /ground_truth; the same
+// messages either way) plus X.gt.tum (DESIGN.md contract).
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "app_common.hpp"
 #include "earol/core/error.hpp"
+#include "earol/io/mcap.hpp"
 #include "earol/io/rosbag.hpp"
 #include "earol/io/tum.hpp"
 #include "earol/io/vehicle_config.hpp"
@@ -28,6 +30,8 @@ struct RecordOptions {
   std::string config;
   std::string out;
   std::string json;
+  std::string format = "ros1";
+  std::string compression = "none";
   std::uint64_t seed = 0;
   double rest_s = 2.0;
   double crop_above_m = std::numeric_limits<double>::quiet_NaN();
@@ -39,8 +43,36 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 }
 
 std::string gt_path_for(const std::string& bag) {
-  const std::string stem = ends_with(bag, ".bag") ? bag.substr(0, bag.size() - 4) : bag;
+  std::string stem = bag;
+  for (const char* ext : {".bag", ".mcap"}) {
+    if (ends_with(bag, ext)) stem = bag.substr(0, bag.size() - std::string(ext).size());
+  }
   return stem + ".gt.tum";
+}
+
+/// The messages of a recording, interleaved by time as a recorder would have received them
+/// (a LiDAR frame completes at its end; the bag's message time is the header stamp, the
+/// frame's start). `Writer` is io::BagWriter or io::McapWriter: the same calls either way.
+template <typename Writer>
+std::size_t write_recording(Writer& bag, const sim::Recording& rec, bool acc_in_g) {
+  std::size_t points = 0;
+  std::size_t i = 0, j = 0, k = 0;
+  while (i < rec.imu.size() || j < rec.scans.size() || k < rec.ground_truth.size()) {
+    const double ti = i < rec.imu.size() ? rec.imu[i].stamp_s : 1e300;
+    const double tj = j < rec.scans.size() ? rec.scans[j].stamp_s : 1e300;
+    const double tk = k < rec.ground_truth.size() ? rec.ground_truth[k].stamp_s : 1e300;
+    if (ti <= tj && ti <= tk) {
+      bag.write_imu("/livox/imu", rec.imu[i++], acc_in_g);
+    } else if (tj <= tk) {
+      points += rec.scans[j].points.size();
+      bag.write_livox("/livox/lidar", rec.scans[j++]);
+    } else {
+      const sim::GroundTruthPose& g = rec.ground_truth[k++];
+      bag.write_pose("/ground_truth", g.stamp_s, g.T_world_body);
+    }
+  }
+  bag.close();
+  return points;
 }
 
 sim::FlightPath make_path(const RecordOptions& o, const io::LoadedWorld& loaded) {
@@ -78,6 +110,8 @@ int run_record(const RecordOptions& o) {
   VehicleConfig vehicle = o.config.empty() ? VehicleConfig{} : io::load_vehicle_config(o.config);
   vehicle.lidar.mount = lidar_mount_from_string(o.mount);
   vehicle.validate();
+  EAROL_CHECK(o.format == "ros1" || o.format == "mcap",
+              "--format must be ros1 or mcap, got '" << o.format << "'");
   const io::LoadedWorld loaded = io::load_world(o.world);
   const sim::FlightPath path = make_path(o, loaded);
 
@@ -93,26 +127,16 @@ int run_record(const RecordOptions& o) {
 
   progress.update(0.9, "writing bag");
   std::size_t points = 0;
-  {
+  if (o.format == "mcap") {
+    io::McapWriterOptions mo;
+    mo.compression = o.compression == "none" ? "" : o.compression;
+    io::McapWriter bag(o.out, mo);
+    points = write_recording(bag, rec, vehicle.imu.acc_in_g);
+  } else {
+    EAROL_CHECK(o.compression == "none",
+                "--compression applies to --format mcap only (ROS 1 bags are written uncompressed)");
     io::BagWriter bag(o.out);
-    // Interleave by time as a recorder would have received them (a LiDAR frame completes at
-    // its end; the bag's message time is the header stamp, the frame's start).
-    std::size_t i = 0, j = 0, k = 0;
-    while (i < rec.imu.size() || j < rec.scans.size() || k < rec.ground_truth.size()) {
-      const double ti = i < rec.imu.size() ? rec.imu[i].stamp_s : 1e300;
-      const double tj = j < rec.scans.size() ? rec.scans[j].stamp_s : 1e300;
-      const double tk = k < rec.ground_truth.size() ? rec.ground_truth[k].stamp_s : 1e300;
-      if (ti <= tj && ti <= tk) {
-        bag.write_imu("/livox/imu", rec.imu[i++], vehicle.imu.acc_in_g);
-      } else if (tj <= tk) {
-        points += rec.scans[j].points.size();
-        bag.write_livox("/livox/lidar", rec.scans[j++]);
-      } else {
-        const sim::GroundTruthPose& g = rec.ground_truth[k++];
-        bag.write_pose("/ground_truth", g.stamp_s, g.T_world_body);
-      }
-    }
-    bag.close();
+    points = write_recording(bag, rec, vehicle.imu.acc_in_g);
   }
   std::vector<io::TumPose> tum;
   tum.reserve(rec.ground_truth.size());
@@ -130,6 +154,7 @@ int run_record(const RecordOptions& o) {
   if (!o.json.empty()) {
     nlohmann::json j;
     j["bag"] = o.out;
+    j["format"] = o.format;
     j["gt_tum"] = gt;
     j["world"] = loaded.world.info().name;
     j["mount"] = o.mount;
@@ -155,7 +180,8 @@ int run_record(const RecordOptions& o) {
 void add_record_command(CLI::App& app, CommandRunner& runner) {
   auto o = std::make_shared<RecordOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "record", "Fly a simulated MID360 + IMU through a world and write a ROS 1 bag and X.gt.tum");
+      "record",
+      "Fly a simulated MID360 + IMU through a world and write a ROS 1 bag or MCAP file and X.gt.tum");
   cmd->add_option("--world", o->world, "maze | outdoor | open_field | FILE.yaml | FILE.pcd")
       ->capture_default_str();
   cmd->add_option("--path", o->path,
@@ -165,7 +191,16 @@ void add_record_command(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "drives noise, biases, scan phase and path perturbation")
       ->capture_default_str();
-  cmd->add_option("--out", o->out, "output bag (X.bag; ground truth goes to X.gt.tum)")->required();
+  cmd->add_option("--out", o->out,
+                  "output recording (X.bag or X.mcap; ground truth goes to X.gt.tum)")
+      ->required();
+  cmd->add_option("--format", o->format,
+                  "ros1 (ROS 1 bag) or mcap (ROS 2: CDR messages, as rosbag2 records them)")
+      ->check(CLI::IsMember({"ros1", "mcap"}))
+      ->capture_default_str();
+  cmd->add_option("--compression", o->compression, "MCAP chunk compression: none | zstd | lz4")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}))
+      ->capture_default_str();
   cmd->add_option("--config", o->config, "platform YAML (default: built-in config/platform.yaml values)");
   cmd->add_option("--rest-s", o->rest_s, "time at rest on level ground before take-off [s]")
       ->capture_default_str();

@@ -1,6 +1,7 @@
 // ROS 1 bag storage through Debian's librosbag (writing; indexed reading) and a sequential
 // chunk scanner of our own for bags that librosbag refuses (truncated or never closed).
-// Message bytes are encoded and decoded in rosbag_messages.cpp.
+// Message bytes are encoded and decoded in rosbag_messages.cpp; turning them into samples is
+// common to every format (bag_reader.cpp).
 #include "earol/io/rosbag.hpp"
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
+#include "bag_formats.hpp"
 #include "rosbag_messages.hpp"
 
 #ifdef EAROL_HAVE_ROSBAG
@@ -24,15 +26,6 @@
 #endif
 
 namespace earol::io {
-
-void BagSourceConfig::validate() const {
-  EAROL_CHECK(!lidar_topic.empty(), "bag source: lidar_topic must not be empty");
-  EAROL_CHECK(!imu_topic.empty(), "bag source: imu_topic must not be empty");
-  EAROL_CHECK(lidar_topic != imu_topic,
-              "bag source: lidar_topic and imu_topic are both '" << lidar_topic << "'");
-  EAROL_CHECK(std::isfinite(lidar_time_offset_s) && std::abs(lidar_time_offset_s) < 1e6,
-              "bag source: lidar_time_offset_s must be finite, got " << lidar_time_offset_s);
-}
 
 #ifndef EAROL_HAVE_ROSBAG
 
@@ -49,17 +42,13 @@ void BagWriter::write_livox(const std::string&, const LidarScan&, const std::str
 void BagWriter::write_pose(const std::string&, double, const Eigen::Isometry3d&,
                            const std::string&) {}
 void BagWriter::close() {}
-BagReadReport read_bag(const std::string& path, const BagSourceConfig&,
-                       const std::function<void(const ImuSample&)>&,
-                       const std::function<void(const LidarScan&)>&) {
-  throw Error("cannot read '" + path + "': earol was built without ROS bag support");
+}  // namespace earol::io
+namespace earol::io::detail {
+std::unique_ptr<BagReader> open_ros1_bag(const std::string& path) {
+  throw Error("cannot read ROS 1 bag '" + path + "': earol was built without librosbag");
 }
-std::vector<TumPose> read_bag_poses(const std::string& path, const std::string&) {
-  throw Error("cannot read '" + path + "': earol was built without ROS bag support");
-}
-std::vector<std::pair<std::string, std::string>> bag_topics(const std::string& path) {
-  throw Error("cannot read '" + path + "': earol was built without ROS bag support");
-}
+}  // namespace earol::io::detail
+namespace earol::io {
 
 #else
 
@@ -208,29 +197,10 @@ void BagWriter::close() {
 
 namespace {
 
-struct Connection {
-  std::string topic;
-  std::string datatype;
-  std::string md5sum;
-};
-
-struct ScanOutcome {
-  bool truncated = false;
-  std::string stop_reason;
-};
-
-using OnConnections = std::function<void(const std::vector<Connection>&)>;
+using Connection = BagTopic;
+using ScanOutcome = BagReadOutcome;
 using OnMessage = std::function<void(const Connection&, std::int64_t time_ns,
                                      const std::uint8_t* data, std::size_t size)>;
-
-std::string describe(const std::vector<Connection>& connections) {
-  std::set<std::string> names;
-  for (const Connection& c : connections) names.insert(c.topic + " (" + c.datatype + ")");
-  if (names.empty()) return "no topics";
-  std::string out;
-  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
 
 std::string format_time(std::int64_t ns) {
   std::ostringstream out;
@@ -369,8 +339,9 @@ class SequentialScanner {
     if (!parse_fields(data, size, conn)) return;
     Connection c;
     c.topic = record.count("topic") ? record.at("topic") : conn["topic"];
-    c.datatype = conn["type"];
+    c.type = conn["type"];
     c.md5sum = conn["md5sum"];
+    c.encoding = "ros1";
     connections_[id] = c;
     connections_list_.push_back(c);
   }
@@ -459,279 +430,113 @@ class SequentialScanner {
   std::int64_t last_time_ns_ = 0;
 };
 
-// ---- the common loop -------------------------------------------------------------------------
+// ---- the reader ------------------------------------------------------------------------------
 
-ScanOutcome for_each_message(const std::string& path, const std::set<std::string>& topics,
-                             const OnConnections& on_connections, const OnMessage& on_message) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    EAROL_CHECK(probe, "cannot open bag '" << path << "': no such file or not readable");
-  }
-  rosbag::Bag bag;
-  std::string open_error;
-  try {
-    bag.open(path, rosbag::bagmode::Read);
-  } catch (const rosbag::BagUnindexedException&) {
-    open_error = "bag is not indexed (recording not closed)";
-  } catch (const std::exception& e) {
-    open_error = std::string("bag index unreadable (") + e.what() + ")";
-  }
-  if (!open_error.empty()) {
-    // librosbag needs the index at the end of the file: walk the chunks instead.
-    SequentialScanner connections_pass(path, topics, nullptr);
-    ScanOutcome first = connections_pass.run();
-    on_connections(connections_pass.connections());
-    SequentialScanner messages_pass(path, topics, &on_message);
-    ScanOutcome out = messages_pass.run();
-    out.truncated = true;
-    out.stop_reason = open_error + "; read sequentially: " +
-                      (out.stop_reason.empty() ? "to the end of the file" : out.stop_reason);
-    (void)first;
-    return out;
-  }
-  std::vector<Connection> connections;
-  {
-    rosbag::View all(bag);
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
-      connections.push_back({c->topic, c->datatype, c->md5sum});
-    }
-  }
-  on_connections(connections);
-  ScanOutcome out;
-  if (topics.empty()) return out;
-  const std::vector<std::string> topic_list(topics.begin(), topics.end());
-  rosbag::View view(bag, rosbag::TopicQuery(topic_list));
-  std::vector<std::uint8_t> buffer;
-  std::int64_t last_ns = 0;
-  auto it = view.begin();
-  while (true) {
-    Connection c;
-    std::int64_t time_ns = 0;
-    try {
-      if (it == view.end()) break;
-      const rosbag::MessageInstance& m = *it;
-      buffer.resize(m.size());
-      ros::serialization::OStream stream(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
-      m.write(stream);
-      c = {m.getTopic(), m.getDataType(), m.getMD5Sum()};
-      time_ns = static_cast<std::int64_t>(m.getTime().toNSec());
-    } catch (const std::exception& e) {
-      out.truncated = true;
-      out.stop_reason = std::string("unreadable message after bag time ") + format_time(last_ns) +
-                        ": " + e.what();
-      break;
-    }
-    on_message(c, time_ns, buffer.data(), buffer.size());
-    last_ns = time_ns;
-    try {
-      ++it;
-    } catch (const std::exception& e) {
-      out.truncated = true;
-      out.stop_reason =
-          std::string("unreadable data after bag time ") + format_time(last_ns) + ": " + e.what();
-      break;
-    }
-  }
-  return out;
-}
-
-const Connection* find_topic(const std::vector<Connection>& connections, const std::string& topic) {
-  for (const Connection& c : connections) {
-    if (c.topic == topic) return &c;
-  }
-  return nullptr;
-}
-
-/// Turns raw messages into earol samples: unit of acceleration, clock offset, order.
-class SensorDispatcher {
+class Ros1BagReader final : public BagReader {
  public:
-  SensorDispatcher(const BagSourceConfig& config,
-                   const std::function<void(const ImuSample&)>& on_imu,
-                   const std::function<void(const LidarScan&)>& on_scan, BagReadReport& report)
-      : config_(config), on_imu_(on_imu), on_scan_(on_scan), report_(report) {
-    switch (config.acc_unit) {
-      case BagSourceConfig::AccUnit::kG:
-        decide(true);
-        break;
-      case BagSourceConfig::AccUnit::kMetersPerSecond2:
-        decide(false);
-        break;
-      case BagSourceConfig::AccUnit::kAuto:
-        break;
+  explicit Ros1BagReader(const std::string& path) : path_(path) {
+    {
+      std::ifstream probe(path, std::ios::binary);
+      EAROL_CHECK(probe, "cannot open bag '" << path << "': no such file or not readable");
     }
-  }
-
-  void on_message(const Connection& c, std::int64_t time_ns, const std::uint8_t* data,
-                  std::size_t size) {
-    Event e;
     try {
-      if (c.topic == config_.imu_topic) {
-        if (c.datatype != detail::kImuType) return;
-        const detail::DecodedImu m = detail::decode_imu(data, size);
-        e.is_imu = true;
-        e.imu.stamp_s = seconds_from_ns(m.header.stamp_ns);  // as FAST-LIO: the header stamp
-        e.imu.gyro_imu = m.gyro;
-        e.imu.acc_imu = m.acc;
-      } else if (c.topic == config_.lidar_topic) {
-        if (c.md5sum == detail::kLivoxCustomMsgMd5) {
-          e.scan = detail::decode_livox(data, size, true);
-        } else if (c.md5sum == detail::kLivoxCustomMsgNoTagMd5) {
-          e.scan = detail::decode_livox(data, size, false);
-        } else if (c.datatype == detail::kPointCloud2Type) {
-          e.scan = detail::decode_pointcloud2(data, size, config_.require_point_time);
-        } else {
-          return;
-        }
-        e.scan.stamp_s += config_.lidar_time_offset_s;
-      } else {
-        return;
-      }
-    } catch (const detail::FormatError&) {
-      throw;  // a layout we cannot use: every message of the topic would fail the same way
-    } catch (const Error&) {
-      ++report_.skipped_messages;
-      return;
+      bag_.open(path, rosbag::bagmode::Read);
+    } catch (const rosbag::BagUnindexedException&) {
+      open_error_ = "bag is not indexed (recording not closed)";
+    } catch (const std::exception& e) {
+      open_error_ = std::string("bag index unreadable (") + e.what() + ")";
     }
-    if (!decided_) {
-      pending_.push_back(std::move(e));
-      if (pending_.back().is_imu && ++pending_imu_ >= kAutoSamples) decide_from_pending();
-      return;
-    }
-    deliver(e, time_ns);
   }
 
-  void finish() {
-    if (!decided_) decide_from_pending();
+  BagFormat format() const override { return BagFormat::kRos1; }
+
+  const std::vector<BagTopic>& topics() override {
+    if (topics_loaded_) return topics_;
+    topics_loaded_ = true;
+    if (!open_error_.empty()) {
+      // librosbag needs the index at the end of the file: walk the chunks instead.
+      SequentialScanner connections_pass(path_, {}, nullptr);
+      connections_pass.run();
+      topics_ = connections_pass.connections();
+    } else {
+      rosbag::View all(bag_);
+      for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+        topics_.push_back({c->topic, c->datatype, "ros1", c->md5sum});
+      }
+    }
+    return topics_;
+  }
+
+  BagReadOutcome read(const std::set<std::string>& topics,
+                      const std::function<void(const BagMessage&)>& on_message) override {
+    if (!open_error_.empty()) {
+      const OnMessage forward = [&](const Connection& c, std::int64_t t, const std::uint8_t* d,
+                                    std::size_t n) { on_message(BagMessage{&c, t, d, n}); };
+      SequentialScanner messages_pass(path_, topics, &forward);
+      ScanOutcome out = messages_pass.run();
+      out.truncated = true;
+      out.stop_reason = open_error_ + "; read sequentially: " +
+                        (out.stop_reason.empty() ? "to the end of the file" : out.stop_reason);
+      return out;
+    }
+    ScanOutcome out;
+    if (topics.empty()) return out;
+    const std::vector<std::string> topic_list(topics.begin(), topics.end());
+    rosbag::View view(bag_, rosbag::TopicQuery(topic_list));
+    std::vector<std::uint8_t> buffer;
+    std::int64_t last_ns = 0;
+    auto it = view.begin();
+    while (true) {
+      Connection c;
+      std::int64_t time_ns = 0;
+      try {
+        if (it == view.end()) break;
+        const rosbag::MessageInstance& m = *it;
+        buffer.resize(m.size());
+        ros::serialization::OStream stream(buffer.data(),
+                                           static_cast<std::uint32_t>(buffer.size()));
+        m.write(stream);
+        c = {m.getTopic(), m.getDataType(), "ros1", m.getMD5Sum()};
+        time_ns = static_cast<std::int64_t>(m.getTime().toNSec());
+      } catch (const std::exception& e) {
+        out.truncated = true;
+        out.stop_reason = std::string("unreadable message after bag time ") +
+                          format_time(last_ns) + ": " + e.what();
+        break;
+      }
+      on_message(BagMessage{&c, time_ns, buffer.data(), buffer.size()});
+      last_ns = time_ns;
+      try {
+        ++it;
+      } catch (const std::exception& e) {
+        out.truncated = true;
+        out.stop_reason = std::string("unreadable data after bag time ") + format_time(last_ns) +
+                          ": " + e.what();
+        break;
+      }
+    }
+    return out;
   }
 
  private:
-  struct Event {
-    bool is_imu = false;
-    ImuSample imu;
-    LidarScan scan;
-  };
-  static constexpr std::size_t kAutoSamples = 20;
-
-  void decide(bool in_g) {
-    decided_ = true;
-    report_.acc_in_g = in_g;
-    acc_scale_ = in_g ? kGravity : 1.0;
-  }
-
-  void decide_from_pending() {
-    double norm_sum = 0.0;
-    std::size_t n = 0;
-    for (const Event& e : pending_) {
-      if (e.is_imu && e.imu.acc_imu.allFinite()) {
-        norm_sum += e.imu.acc_imu.norm();
-        ++n;
-      }
-    }
-    // At rest or in ordinary flight the specific force is about 1 g: 1.0 in g, 9.8 in m/s².
-    decide(n > 0 && norm_sum / static_cast<double>(n) < 0.5 * kGravity);
-    for (Event& e : pending_) deliver(e, 0);
-    pending_.clear();
-  }
-
-  void deliver(Event& e, std::int64_t) {
-    const double stamp = e.is_imu ? e.imu.stamp_s : e.scan.stamp_s;
-    if (report_.imu_messages + report_.lidar_messages == 0) report_.first_stamp_s = stamp;
-    report_.last_stamp_s = stamp;
-    if (e.is_imu) {
-      e.imu.acc_imu *= acc_scale_;
-      ++report_.imu_messages;
-      if (on_imu_) on_imu_(e.imu);
-    } else {
-      ++report_.lidar_messages;
-      if (on_scan_) on_scan_(e.scan);
-    }
-  }
-
-  const BagSourceConfig& config_;
-  const std::function<void(const ImuSample&)>& on_imu_;
-  const std::function<void(const LidarScan&)>& on_scan_;
-  BagReadReport& report_;
-  bool decided_ = false;
-  double acc_scale_ = 1.0;
-  std::vector<Event> pending_;
-  std::size_t pending_imu_ = 0;
+  std::string path_;
+  rosbag::Bag bag_;
+  std::string open_error_;
+  std::vector<BagTopic> topics_;
+  bool topics_loaded_ = false;
 };
 
 }  // namespace
 
-BagReadReport read_bag(const std::string& path, const BagSourceConfig& config,
-                       const std::function<void(const ImuSample&)>& on_imu,
-                       const std::function<void(const LidarScan&)>& on_scan) {
-  config.validate();
-  BagReadReport report;
-  SensorDispatcher dispatcher(config, on_imu, on_scan, report);
-  auto check_connections = [&](const std::vector<Connection>& connections) {
-    std::set<std::string> listed;
-    for (const Connection& c : connections) {
-      if (listed.insert(c.topic + " (" + c.datatype + ")").second) {
-        report.available_topics.push_back(c.topic + " (" + c.datatype + ")");
-      }
-    }
-    std::sort(report.available_topics.begin(), report.available_topics.end());
-    const Connection* lidar = find_topic(connections, config.lidar_topic);
-    const Connection* imu = find_topic(connections, config.imu_topic);
-    EAROL_CHECK(lidar && imu, "bag '" << path << "' has no topic "
-                                      << (lidar ? "" : "'" + config.lidar_topic + "' (lidar_topic)")
-                                      << (!lidar && !imu ? " and no topic " : "")
-                                      << (imu ? "" : "'" + config.imu_topic + "' (imu_topic)")
-                                      << "; it has: " << describe(connections));
-    EAROL_CHECK(imu->datatype == detail::kImuType,
-                "bag '" << path << "': imu_topic '" << config.imu_topic << "' is " << imu->datatype
-                        << ", expected sensor_msgs/Imu");
-    const bool lidar_ok = lidar->md5sum == detail::kLivoxCustomMsgMd5 ||
-                          lidar->md5sum == detail::kLivoxCustomMsgNoTagMd5 ||
-                          lidar->datatype == detail::kPointCloud2Type;
-    EAROL_CHECK(lidar_ok, "bag '" << path << "': lidar_topic '" << config.lidar_topic << "' is "
-                                  << lidar->datatype << " (md5 " << lidar->md5sum
-                                  << "), expected livox_ros_driver(2)/CustomMsg or "
-                                     "sensor_msgs/PointCloud2");
-    report.lidar_type = lidar->datatype;
-  };
-  const ScanOutcome outcome =
-      for_each_message(path, {config.lidar_topic, config.imu_topic}, check_connections,
-                       [&](const Connection& c, std::int64_t t, const std::uint8_t* d,
-                           std::size_t n) { dispatcher.on_message(c, t, d, n); });
-  dispatcher.finish();
-  report.truncated = outcome.truncated;
-  report.stop_reason = outcome.stop_reason;
-  return report;
-}
+}  // namespace earol::io
 
-std::vector<TumPose> read_bag_poses(const std::string& path, const std::string& topic) {
-  std::vector<TumPose> poses;
-  for_each_message(
-      path, {topic},
-      [&](const std::vector<Connection>& connections) {
-        const Connection* c = find_topic(connections, topic);
-        EAROL_CHECK(c, "bag '" << path << "' has no topic '" << topic
-                               << "'; it has: " << describe(connections));
-        EAROL_CHECK(c->datatype == detail::kPoseStampedType,
-                    "bag '" << path << "': topic '" << topic << "' is " << c->datatype
-                            << ", expected geometry_msgs/PoseStamped");
-      },
-      [&](const Connection& c, std::int64_t, const std::uint8_t* d, std::size_t n) {
-        if (c.datatype == detail::kPoseStampedType) poses.push_back(detail::decode_pose(d, n));
-      });
-  std::stable_sort(poses.begin(), poses.end(),
-                   [](const TumPose& a, const TumPose& b) { return a.stamp_s < b.stamp_s; });
-  return poses;
+namespace earol::io::detail {
+std::unique_ptr<BagReader> open_ros1_bag(const std::string& path) {
+  return std::make_unique<Ros1BagReader>(path);
 }
+}  // namespace earol::io::detail
 
-std::vector<std::pair<std::string, std::string>> bag_topics(const std::string& path) {
-  std::set<std::pair<std::string, std::string>> topics;
-  for_each_message(
-      path, {},
-      [&](const std::vector<Connection>& connections) {
-        for (const Connection& c : connections) topics.insert({c.topic, c.datatype});
-      },
-      [](const Connection&, std::int64_t, const std::uint8_t*, std::size_t) {});
-  return {topics.begin(), topics.end()};
-}
+namespace earol::io {
 
 #endif  // EAROL_HAVE_ROSBAG
 

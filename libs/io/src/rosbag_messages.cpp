@@ -153,13 +153,6 @@ enum PointFieldType : std::uint8_t {
   kFloat64 = 8
 };
 
-struct CloudField {
-  std::string name;
-  std::uint32_t offset = 0;
-  std::uint8_t datatype = 0;
-  std::uint32_t count = 0;
-};
-
 std::size_t field_size(std::uint8_t datatype) {
   switch (datatype) {
     case kInt8:
@@ -262,7 +255,11 @@ std::vector<std::uint8_t> encode_livox(const RosHeader& header, const LidarScan&
   std::vector<std::uint8_t> bytes = w.take();
   const std::size_t head = bytes.size();
   bytes.resize(head + 19 * scan.points.size());
-  std::uint8_t* out = bytes.data() + head;
+  write_livox_points(scan, 19, bytes.data() + head);
+  return bytes;
+}
+
+void write_livox_points(const LidarScan& scan, std::size_t stride, std::uint8_t* out) {
   for (const LidarPoint& p : scan.points) {
     EAROL_CHECK(std::isfinite(p.time_offset_s) && p.time_offset_s >= 0.0f && p.time_offset_s < 4.0f,
                 "livox point time offset must be in [0, 4) s, got " << p.time_offset_s);
@@ -276,9 +273,9 @@ std::vector<std::uint8_t> encode_livox(const RosHeader& header, const LidarScan&
     out[16] = static_cast<std::uint8_t>(std::lround(refl));
     out[17] = p.tag;
     out[18] = p.line;
-    out += 19;
+    std::fill(out + 19, out + stride, std::uint8_t{0});  // CDR alignment padding
+    out += stride;
   }
-  return bytes;
 }
 
 std::vector<std::uint8_t> encode_pose(const RosHeader& header, const Eigen::Isometry3d& T) {
@@ -314,14 +311,20 @@ LidarScan decode_livox(const std::uint8_t* data, std::size_t size, bool with_tag
   const auto n = r.get<std::uint32_t>();
   const std::size_t point_size = with_tag ? 19 : 18;
   const std::uint8_t* p = r.take(static_cast<std::size_t>(n) * point_size);
+  return scan_from_livox(header.stamp_ns, timebase_ns, p, n, point_size, with_tag);
+}
+
+LidarScan scan_from_livox(std::int64_t header_stamp_ns, std::uint64_t timebase_ns,
+                          const std::uint8_t* p, std::uint32_t n, std::size_t stride,
+                          bool with_tag) {
   LidarScan scan;
   // FAST-LIO takes the header stamp as the scan start; both drivers set it to timebase.
   const std::int64_t base_ns =
-      header.stamp_ns != 0 ? header.stamp_ns : static_cast<std::int64_t>(timebase_ns);
+      header_stamp_ns != 0 ? header_stamp_ns : static_cast<std::int64_t>(timebase_ns);
   scan.stamp_s = seconds_from_ns(base_ns);
   scan.points.resize(n);
   float max_offset = 0.0f;
-  for (std::uint32_t i = 0; i < n; ++i, p += point_size) {
+  for (std::uint32_t i = 0; i < n; ++i, p += stride) {
     LidarPoint& q = scan.points[i];
     q.time_offset_s = static_cast<float>(load<std::uint32_t>(p) * 1e-9);
     q.x = load<float>(p + 4);
@@ -338,26 +341,35 @@ LidarScan decode_livox(const std::uint8_t* data, std::size_t size, bool with_tag
 
 LidarScan decode_pointcloud2(const std::uint8_t* data, std::size_t size, bool require_point_time) {
   ByteReader r(data, size, kPointCloud2Type);
-  const RosHeader header = r.get_header();
-  const auto height = r.get<std::uint32_t>();
-  const auto width = r.get<std::uint32_t>();
+  PointCloudView view;
+  view.stamp_ns = r.get_header().stamp_ns;
+  view.height = r.get<std::uint32_t>();
+  view.width = r.get<std::uint32_t>();
   const auto field_count = r.get<std::uint32_t>();
   EAROL_FORMAT_CHECK(field_count < 1000,
                      "PointCloud2 with " << field_count << " fields is malformed");
-  std::vector<CloudField> fields(field_count);
-  for (CloudField& f : fields) {
+  view.fields.resize(field_count);
+  for (CloudField& f : view.fields) {
     f.name = r.get_string();
     f.offset = r.get<std::uint32_t>();
     f.datatype = r.get<std::uint8_t>();
     f.count = r.get<std::uint32_t>();
   }
-  const auto is_bigendian = r.get<std::uint8_t>();
-  const auto point_step = r.get<std::uint32_t>();
+  view.is_bigendian = r.get<std::uint8_t>() != 0;
+  view.point_step = r.get<std::uint32_t>();
   r.get<std::uint32_t>();  // row_step
-  const auto data_size = r.get<std::uint32_t>();
-  const std::uint8_t* cloud = r.take(data_size);
-  EAROL_FORMAT_CHECK(!is_bigendian, "big-endian PointCloud2 is not supported");
-  const std::size_t n = static_cast<std::size_t>(height) * width;
+  view.data_size = r.get<std::uint32_t>();
+  view.data = r.take(view.data_size);
+  return scan_from_cloud(view, require_point_time);
+}
+
+LidarScan scan_from_cloud(const PointCloudView& view, bool require_point_time) {
+  const std::vector<CloudField>& fields = view.fields;
+  const std::uint32_t point_step = view.point_step;
+  const std::size_t data_size = view.data_size;
+  const std::uint8_t* cloud = view.data;
+  EAROL_FORMAT_CHECK(!view.is_bigendian, "big-endian PointCloud2 is not supported");
+  const std::size_t n = static_cast<std::size_t>(view.height) * view.width;
   EAROL_CHECK(point_step > 0 && n * point_step <= data_size,
               "PointCloud2 data holds " << data_size << " bytes, fewer than " << n << " points of "
                                         << point_step << " bytes");
@@ -388,7 +400,7 @@ LidarScan decode_pointcloud2(const std::uint8_t* data, std::size_t size, bool re
         "has: "
             << names << "): deskewing needs one, or switch point time off explicitly");
   }
-  const double header_s = seconds_from_ns(header.stamp_ns);
+  const double header_s = seconds_from_ns(view.stamp_ns);
   LidarScan scan;
   scan.points.resize(n);
   std::vector<double> rel_s(n, 0.0);
@@ -448,12 +460,17 @@ TumPose decode_pose(const std::uint8_t* data, std::size_t size) {
   const double qy = r.get<double>();
   const double qz = r.get<double>();
   const double qw = r.get<double>();
+  return pose_from_fields(header.stamp_ns, p, qx, qy, qz, qw);
+}
+
+TumPose pose_from_fields(std::int64_t stamp_ns, const Eigen::Vector3d& p, double qx, double qy,
+                         double qz, double qw) {
   Eigen::Quaterniond q(qw, qx, qy, qz);
   EAROL_CHECK(std::abs(q.norm() - 1.0) < 1e-3,
-              "PoseStamped at " << header.stamp_ns << " ns has a non-unit quaternion");
+              "PoseStamped at " << stamp_ns << " ns has a non-unit quaternion");
   q.normalize();
   TumPose pose;
-  pose.stamp_s = seconds_from_ns(header.stamp_ns);
+  pose.stamp_s = seconds_from_ns(stamp_ns);
   pose.T.setIdentity();
   pose.T.linear() = q.toRotationMatrix();
   pose.T.translation() = p;

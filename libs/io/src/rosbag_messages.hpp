@@ -47,6 +47,9 @@ std::vector<std::uint8_t> encode_imu(const RosHeader& header, const ImuSample& s
                                      bool acc_in_g);
 std::vector<std::uint8_t> encode_livox(const RosHeader& header, const LidarScan& scan);
 std::vector<std::uint8_t> encode_pose(const RosHeader& header, const Eigen::Isometry3d& T);
+/// The CustomPoint records of `scan` (offset_time, x, y, z, reflectivity, tag, line), `stride`
+/// bytes apart (19 packed for ROS 1, 20 for CDR; padding zeroed) into `out`.
+void write_livox_points(const LidarScan& scan, std::size_t stride, std::uint8_t* out);
 
 /// Decoded sensor_msgs/Imu with acceleration as stored (unit decided by the caller).
 struct DecodedImu {
@@ -54,6 +57,41 @@ struct DecodedImu {
   Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();
 };
+
+/// sensor_msgs/PointField as decoded from either wire format.
+struct CloudField {
+  std::string name;
+  std::uint32_t offset = 0;
+  std::uint8_t datatype = 0;
+  std::uint32_t count = 0;
+};
+
+/// A sensor_msgs/PointCloud2 with its header and fields decoded; `data` points into the
+/// message bytes. ROS 1 and CDR differ only in how these are laid out on the wire.
+struct PointCloudView {
+  std::int64_t stamp_ns = 0;
+  std::uint32_t height = 0;
+  std::uint32_t width = 0;
+  std::vector<CloudField> fields;
+  bool is_bigendian = false;
+  std::uint32_t point_step = 0;
+  const std::uint8_t* data = nullptr;
+  std::size_t data_size = 0;
+};
+
+/// The point layouts of real drivers (see decode_pointcloud2) turned into a scan.
+LidarScan scan_from_cloud(const PointCloudView& cloud, bool require_point_time);
+
+/// CustomMsg points, `stride` bytes apart: 19 (packed, ROS 1), 20 (CDR aligns each point to
+/// 4 bytes) or 18 (ROS 1, older CustomPoint without tag). Scan stamp = header stamp (timebase
+/// when the header is 0); duration = the largest offset.
+LidarScan scan_from_livox(std::int64_t header_stamp_ns, std::uint64_t timebase_ns,
+                          const std::uint8_t* points, std::uint32_t n, std::size_t stride,
+                          bool with_tag);
+
+/// geometry_msgs/Pose fields as a pose; throws for a non-unit quaternion.
+TumPose pose_from_fields(std::int64_t stamp_ns, const Eigen::Vector3d& p, double qx, double qy,
+                         double qz, double qw);
 
 /// Each decoder throws earol::Error when the bytes do not hold a complete message.
 DecodedImu decode_imu(const std::uint8_t* data, std::size_t size);

@@ -3,7 +3,8 @@
 /// ROS 1 bags without ROS: writing simulated recordings and reading real ones (MID360 CustomMsg
 /// of livox_ros_driver / livox_ros_driver2, sensor_msgs/PointCloud2 of Livox, Ouster and
 /// Velodyne drivers, sensor_msgs/Imu, geometry_msgs/PoseStamped). Debian's librosbag does the
-/// storage inside io's sources; no ROS, rosbag or boost type appears in this header.
+/// storage inside io's sources; no ROS, rosbag or boost type appears in this header. Reading
+/// (read_bag() and the BagReader of every format) is declared in bag_reader.hpp.
 
 #include <Eigen/Geometry>
 #include <cstddef>
@@ -14,11 +15,12 @@
 #include <vector>
 
 #include "earol/core/sensor_data.hpp"
+#include "earol/io/bag_reader.hpp"
 #include "earol/io/tum.hpp"
 
 namespace earol::io {
 
-/// Whether this build of earol can read and write bags (Debian's librosbag was found).
+/// Whether this build of earol can read and write ROS 1 bags (Debian's librosbag was found).
 bool bag_support_available();
 
 /// Writes a ROS 1 bag (format 2.0, uncompressed chunks) that `rosbag info`, python3-rosbag
@@ -50,49 +52,5 @@ class BagWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Where and how to read sensor data from a recorded bag (FAST-LIO's common/lid_topic,
-/// common/imu_topic, common/time_offset_lidar_to_imu mean the same).
-struct BagSourceConfig {
-  std::string lidar_topic = "/livox/lidar";  ///< CustomMsg or PointCloud2 topic
-  std::string imu_topic = "/livox/imu";      ///< sensor_msgs/Imu topic
-  enum class AccUnit { kAuto, kG, kMetersPerSecond2 };
-  /// Unit of linear_acceleration; kAuto: g when the first samples' mean norm is below 4.9
-  /// (half of 1 g in m/s²), m/s² otherwise.
-  AccUnit acc_unit = AccUnit::kAuto;
-  double lidar_time_offset_s = 0.0;  ///< added to LiDAR stamps to put them on the IMU clock [s]
-  /// A PointCloud2 without a per-point time field is an error unless false (then all offsets 0).
-  bool require_point_time = true;
-  void validate() const;
-};
-
-/// What read_bag() went through.
-struct BagReadReport {
-  std::size_t imu_messages = 0;      ///< delivered IMU samples
-  std::size_t lidar_messages = 0;    ///< delivered scans
-  std::size_t skipped_messages = 0;  ///< messages on the topics that could not be decoded
-  bool truncated = false;            ///< the file ended early or was not indexed
-  std::string stop_reason;  ///< where and why reading stopped early (empty: read to the end)
-  std::vector<std::string> available_topics;  ///< every topic of the bag, "name (type)"
-  bool acc_in_g = false;                      ///< the acceleration unit used
-  std::string lidar_type;                     ///< ROS type of the LiDAR topic
-  double first_stamp_s = 0.0;                 ///< bag time of the first delivered message [s]
-  double last_stamp_s = 0.0;                  ///< bag time of the last delivered message [s]
-};
-
-/// Stream IMU samples and LiDAR scans of a bag to the callbacks in bag time order. Scans come
-/// with `stamp_s` = time of their earliest point (+ lidar_time_offset_s) and offsets ≥ 0.
-/// Throws earol::Error for a missing or unreadable file, a bag without the configured topics
-/// (the message lists those it has), a topic of an unsupported type, or a cloud without
-/// per-point time when it is required. A truncated or unindexed bag is read as far as it goes.
-BagReadReport read_bag(const std::string& path, const BagSourceConfig& config,
-                       const std::function<void(const ImuSample&)>& on_imu,
-                       const std::function<void(const LidarScan&)>& on_scan);
-
-/// geometry_msgs/PoseStamped messages of `topic` as poses (time = header stamp), sorted.
-std::vector<TumPose> read_bag_poses(const std::string& path, const std::string& topic);
-
-/// (topic, type) of every connection of the bag, sorted by topic.
-std::vector<std::pair<std::string, std::string>> bag_topics(const std::string& path);
 
 }  // namespace earol::io
