@@ -117,6 +117,86 @@ TEST(LioYaml, FastLioFileMapsOntoTheConfigWithItsUnits) {
   EXPECT_EQ(rc.source.require_point_time, defaults.source.require_point_time);
 }
 
+// FAST-LIO's ROS 2 branch (config/mid360.yaml): the same sections inside
+// `/**: ros__parameters:`, with the former launch-file parameters at that level. The values are
+// those of kFastLioYaml, so both files must give the same configuration.
+const char* kFastLioRos2Yaml = R"(/**:
+    ros__parameters:
+        feature_extract_enable: false
+        point_filter_num: 3
+        max_iteration: 3
+        filter_size_surf: 0.4
+        filter_size_map: 0.25
+        cube_side_length: 1000.0
+        runtime_pos_log_enable: false
+        map_file_path: "./test.pcd"
+
+        common:
+            lid_topic:  "/livox/lidar_192_168_1_3"
+            imu_topic:  "/livox/imu_192_168_1_3"
+            time_sync_en: false
+            time_offset_lidar_to_imu: 0.0
+
+        preprocess:
+            lidar_type: 1
+            scan_line: 4
+            blind: 0.5
+            timestamp_unit: 3
+            scan_rate: 10
+
+        mapping:
+            acc_cov: 0.2
+            gyr_cov: 0.05
+            b_acc_cov: 0.0002
+            b_gyr_cov: 0.00005
+            fov_degree: 360.0
+            det_range: 80.0
+            extrinsic_est_en: false
+            extrinsic_T: [ -0.011, -0.02329, 0.04412 ]
+            extrinsic_R: [ 0., -1., 0.,
+                           1., 0., 0.,
+                           0., 0., 1. ]
+
+        publish:
+            path_en: true
+            map_en: true
+            scan_publish_en: true
+            dense_publish_en: false
+            scan_bodyframe_pub_en: true
+
+        pcd_save:
+            pcd_save_en: true
+            interval: -1
+)";
+
+TEST(LioYaml, FastLioRos2FileLoadsLikeTheRos1One) {
+  const LioRunConfig defaults;
+  const LioRunConfig ros1 = load_lio_config(write_temp("fastlio_ros1", kFastLioYaml), defaults);
+  const LioRunConfig ros2 = load_lio_config(write_temp("fastlio_ros2", kFastLioRos2Yaml), defaults);
+  EXPECT_EQ(ros2.source.lidar_topic, ros1.source.lidar_topic);
+  EXPECT_EQ(ros2.source.imu_topic, ros1.source.imu_topic);
+  EXPECT_EQ(ros2.source.lidar_time_offset_s, ros1.source.lidar_time_offset_s);
+  EXPECT_EQ(ros2.lio.blind_m, ros1.lio.blind_m);
+  EXPECT_EQ(ros2.lio.acc_cov, ros1.lio.acc_cov);
+  EXPECT_EQ(ros2.lio.gyr_cov, ros1.lio.gyr_cov);
+  EXPECT_EQ(ros2.lio.b_acc_cov, ros1.lio.b_acc_cov);
+  EXPECT_EQ(ros2.lio.b_gyr_cov, ros1.lio.b_gyr_cov);
+  EXPECT_EQ(ros2.lio.max_range_m, ros1.lio.max_range_m);
+  EXPECT_EQ(ros2.lio.filter_size_surf, 0.4);
+  EXPECT_EQ(ros2.lio.filter_size_map, 0.25);
+  EXPECT_EQ(ros2.lio.max_iteration, 3);
+  EXPECT_EQ(ros2.lio.point_stride, 3);  // point_filter_num at the ros__parameters level
+  EXPECT_NE(ros2.lio.point_stride, defaults.lio.point_stride);
+  EXPECT_TRUE(ros2.lio.T_imu_lidar.isApprox(ros1.lio.T_imu_lidar, 1e-15));
+  EXPECT_NE(ros2.lio.acc_cov, defaults.lio.acc_cov);
+
+  // A node's fully qualified name in place of the wildcard works the same way.
+  std::string named = kFastLioRos2Yaml;
+  named.replace(0, 3, "/laser_mapping");
+  const LioRunConfig by_name = load_lio_config(write_temp("fastlio_named", named), defaults);
+  EXPECT_EQ(by_name.lio.acc_cov, ros1.lio.acc_cov);
+}
+
 TEST(LioYaml, OnlyTheKeysOfTheFileChangeTheDefaults) {
   LioRunConfig defaults;
   defaults.lio.acc_cov = 0.7;
@@ -167,6 +247,18 @@ struct BadFile {
 
 void expect_errors(const std::vector<BadFile>& files) {
   for (const BadFile& f : files) expect_error_at(f.name, f.yaml, f.line, f.key);
+}
+
+TEST(LioYaml, Ros2FileErrorsNameTheKeyUnderRosParameters) {
+  expect_errors({
+      {"ros2_unknown", "/**:\n  ros__parameters:\n    mapping:\n      acc_covv: 0.1\n", 4,
+       "/**.ros__parameters.mapping.acc_covv"},
+      {"ros2_unknown_top", "/**:\n  ros__parameters:\n    filter_size: 0.1\n", 3,
+       "/**.ros__parameters.filter_size"},
+      {"ros2_features", "/**:\n  ros__parameters:\n    feature_extract_enable: true\n", 3,
+       "feature_extract_enable"},
+      {"ros2_no_params", "/**:\n  common:\n    lid_topic: /a\n", 2, "ros__parameters"},
+  });
 }
 
 TEST(LioYaml, UnknownKeysNameFileLineAndKey) {

@@ -103,12 +103,28 @@ void accept(YamlReader& y, const std::string& key) {
   y.read(key, ignored);
 }
 
-}  // namespace
-
-LioRunConfig load_lio_config(const std::string& path, const LioRunConfig& defaults) {
-  YamlReader root = YamlReader::from_file(path);
-  LioRunConfig out = defaults;
+/// The sections of a FAST-LIO file (the top level of a ROS 1 file, `ros__parameters` of a ROS 2
+/// one) onto `out`.
+void read_fast_lio(YamlReader& root, LioRunConfig& out, bool ros2) {
   lio::Config& c = out.lio;
+  if (ros2) {
+    // What ROS 1 FAST-LIO takes from its launch file sits here in a ROS 2 parameter file.
+    read_checked(root, "point_filter_num", c.point_stride, [](int n) { return n >= 1; }, ">= 1");
+    read_checked(root, "max_iteration", c.max_iteration, [](int n) { return n >= 1 && n <= 50; },
+                 "in [1, 50]");
+    read_checked(root, "filter_size_surf", c.filter_size_surf, positive, "> 0 [m]");
+    read_checked(root, "filter_size_map", c.filter_size_map, positive, "> 0 [m]");
+    bool features = false;
+    root.read("feature_extract_enable", features);
+    if (features) {
+      root.fail("feature_extract_enable",
+                "feature extraction is not part of FAST-LIO2's pipeline here; set false");
+    }
+    accept<double>(root, "cube_side_length");
+    accept<bool>(root, "runtime_pos_log_enable");
+    accept<std::string>(root, "map_file_path");
+    accept<bool>(root, "use_sim_time");
+  }
   if (root.has("common")) {
     YamlReader y = root.child("common");
     y.read("lid_topic", out.source.lidar_topic);
@@ -180,9 +196,33 @@ LioRunConfig load_lio_config(const std::string& path, const LioRunConfig& defaul
     YamlReader y = root.child("earol");
     read_earol_section(y, c);
   }
+}
+
+}  // namespace
+
+LioRunConfig load_lio_config(const std::string& path, const LioRunConfig& defaults) {
+  YamlReader root = YamlReader::from_file(path);
+  LioRunConfig out = defaults;
+  // ROS 2 parameter files wrap the same keys as `/**: ros__parameters:` (or a node's fully
+  // qualified name, which starts with '/', in place of the wildcard).
+  std::string node;
+  for (const std::string& k : root.keys()) {
+    if (!k.empty() && k[0] == '/' && node.empty()) node = k;
+  }
+  if (!node.empty()) {
+    YamlReader wrapper = root.child(node);
+    if (!wrapper.has("ros__parameters")) {
+      wrapper.fail("ros__parameters",
+                   "a ROS 2 parameter file needs '" + node + ": ros__parameters:' around the keys");
+    }
+    YamlReader params = wrapper.child("ros__parameters");
+    read_fast_lio(params, out, true);
+  } else {
+    read_fast_lio(root, out, false);
+  }
   root.finish_all();
   root.validate([&] {
-    c.validate();
+    out.lio.validate();
     out.source.validate();
   });
   return out;

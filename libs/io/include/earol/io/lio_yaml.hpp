@@ -15,11 +15,15 @@
 ///   earol:      any lio::Config field by its C++ name (e.g. bezier_deskew: false),
 ///               body_imu_translation [m], body_imu_rpy_deg [deg] (T_body_imu), mode (earol |
 ///               baseline: the flag set to start from)
+/// A ROS 2 parameter file (FAST-LIO's ROS 2 branch) wraps the same sections in
+/// `/**: ros__parameters:` and has point_filter_num, max_iteration, filter_size_surf and
+/// filter_size_map at that level (feature_extract_enable must be false; cube_side_length,
+/// runtime_pos_log_enable, map_file_path and use_sim_time are accepted).
 /// Unknown keys are errors naming the file and key.
 
 #include <string>
 
-#include "earol/io/rosbag.hpp"
+#include "earol/io/bag_reader.hpp"
 #include "earol/lio/config.hpp"
 
 namespace earol::io {
