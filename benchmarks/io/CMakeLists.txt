@@ -1,0 +1,1 @@
+earol_add_benchmark(io SOURCES bench_bags.cpp LIBS earol::io)
