@@ -1,6 +1,7 @@
 // `earol lio --bag X [--config FILE] --out DIR`: run the LiDAR-inertial odometry over a
-// recording (ROS 1 bag, rosbag2 folder, .db3 or .mcap) as fast as it goes and write DIR/trajectory.tum (T_world_body), DIR/map.pcd (the
-// separate downsampled global map) and DIR/stats.json.
+// recording (ROS 1 bag, rosbag2 folder, .db3 or .mcap) as fast as it goes and write
+// DIR/trajectory.tum (T_world_body), DIR/map.pcd (the separate downsampled global map),
+// DIR/stats.json and DIR/result.mcap (trajectory, tf, path and map for viewers).
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -10,6 +11,7 @@
 #include "bag_index.hpp"
 #include "earol/io/bag_reader.hpp"
 #include "earol/io/lio_yaml.hpp"
+#include "earol/io/mcap_results.hpp"
 #include "earol/io/rosbag.hpp"
 #include "earol/io/vehicle_config.hpp"
 #include "earol/lio/odometry.hpp"
@@ -90,6 +92,14 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       };
       const io::BagReadReport report = io::read_bag(o->bag, rc.source, on_imu, on_scan);
       write_lio_outputs(o->out, odom, rec);
+      // The same result for viewers: trajectory, tf, path and map in one MCAP file.
+      const std::vector<io::TumPose> poses = tum_poses(rec);
+      if (!poses.empty()) {
+        std::vector<Eigen::Vector3f> map;
+        for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
+        io::write_lio_result_mcap(o->out + "/result.mcap", poses,
+                                  odom.T_body_imu() * rc.lio.T_imu_lidar, map);
+      }
       nlohmann::json stats = lio_stats_json(odom, rec);
       stats["bag"] = o->bag;
       stats["bag_format"] = report.format;

@@ -423,6 +423,48 @@ def dump(path):
             sec, nsec, frame = r.prim("i"), r.prim("I"), r.string()
             v = [r.prim("d") for _ in range(7)]
             print("pose", sec, nsec, frame, " ".join(repr(x) for x in v))
+        elif typ == "nav_msgs/msg/Odometry":
+            sec, nsec, frame = r.prim("i"), r.prim("I"), r.string()
+            child = r.string()
+            v = [r.prim("d") for _ in range(7 + 36 + 6 + 36)]
+            print("odometry", topic, sec, nsec, frame, child, " ".join(repr(x) for x in v[:7]),
+                  "rest", len(r.b) - r.p)
+        elif typ == "tf2_msgs/msg/TFMessage":
+            n = r.prim("I")
+            out = []
+            for _ in range(n):
+                r.prim("i"), r.prim("I")
+                parent = r.string()
+                child = r.string()
+                v = [r.prim("d") for _ in range(7)]
+                out.append("%s>%s:%s" % (parent, child, ",".join(repr(x) for x in v)))
+            print("tf", topic, n, " ".join(out), "rest", len(r.b) - r.p)
+        elif typ == "nav_msgs/msg/Path":
+            r.prim("i"), r.prim("I")
+            frame = r.string()
+            n = r.prim("I")
+            last = None
+            for _ in range(n):
+                sec, nsec, pframe = r.prim("i"), r.prim("I"), r.string()
+                last = (sec, nsec, pframe, [r.prim("d") for _ in range(7)])
+            print("path", topic, frame, n, last[0], last[1], last[2],
+                  " ".join(repr(x) for x in last[3]), "rest", len(r.b) - r.p)
+        elif typ == "sensor_msgs/msg/PointCloud2":
+            r.prim("i"), r.prim("I")
+            frame = r.string()
+            height, width = r.prim("I"), r.prim("I")
+            names = []
+            for _ in range(r.prim("I")):
+                names.append("%s@%d:%d" % (r.string(), r.prim("I"), r.prim("B")))
+                r.prim("I")
+            big, step, row = r.prim("B"), r.prim("I"), r.prim("I")
+            n = r.prim("I")
+            data = r.b[r.p:r.p + n]
+            r.p += n
+            dense = r.prim("B")
+            first = struct.unpack_from("<fff", data, 0) if n >= 12 else ()
+            print("cloud", topic, frame, height, width, ",".join(names), big, step, row, n, dense,
+                  " ".join(repr(x) for x in first), "rest", len(r.b) - r.p)
 
 
 def main(argv):

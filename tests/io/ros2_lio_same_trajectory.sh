@@ -29,6 +29,15 @@ for src in rec_mcap_mcap rec_zstd_mcap rec_db3 rec_db3_rec_db3_0_db3; do
   cmp -s "$out/lio_rec_ros1_bag/map.pcd" "$out/lio_$src/map.pcd" ||
     fail "map from $src differs from the ROS 1 bag's"
 done
+# The result for viewers: one odometry and tf message per trajectory pose, the path and the map.
+dump=$(/usr/bin/python3 "$tool" dump "$out/lio_rec_ros1_bag/result.mcap") || fail "result.mcap: $dump"
+for line in "channel /odometry nav_msgs/msg/Odometry cdr $poses" \
+            "channel /tf tf2_msgs/msg/TFMessage cdr $poses" \
+            "channel /tf_static tf2_msgs/msg/TFMessage cdr 1" \
+            "channel /path nav_msgs/msg/Path cdr 1" \
+            "channel /map sensor_msgs/msg/PointCloud2 cdr 1"; do
+  printf '%s\n' "$dump" | grep -qxF "$line" || fail "result.mcap lacks '$line': $dump"
+done
 grep -q '"bag_format": *"mcap"' "$out/lio_rec_mcap_mcap/stats.json" || fail "bag_format mcap"
 grep -q '"bag_format": *"sqlite3"' "$out/lio_rec_db3/stats.json" || fail "bag_format sqlite3"
 echo "ok: $poses poses, identical from ROS 1, MCAP, MCAP+zstd, rosbag2 folder and .db3"

@@ -20,6 +20,7 @@
 #include "earol/core/math.hpp"
 #include "earol/io/bag_reader.hpp"
 #include "earol/io/mcap.hpp"
+#include "earol/io/mcap_results.hpp"
 #include "earol/io/rosbag.hpp"
 
 namespace {
@@ -569,6 +570,83 @@ TEST(Ros2Bag, TruncatedMcapAndDb3DeliverAPrefixAndSayWhereTheyStopped) {
       << back.report.stop_reason;
   expect_same(back, rec, 12);
   EXPECT_EQ(back.imu.size(), rec.imu.size());
+}
+
+// ---- the odometry result for viewers -------------------------------------------------------
+
+TEST(Ros2Bag, LioResultMcapHoldsTheTopicsTypesAndCountsViewersExpect) {
+  std::vector<earol::io::TumPose> poses(25);
+  for (int i = 0; i < 25; ++i) {
+    poses[i].stamp_s = 1700000000.0 + 0.1 * i;
+    poses[i].T = Eigen::Translation3d(0.3 * i, -0.1 * i, 1.0 + 0.01 * i) *
+                 Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d(0.2, 0.1, 1.0).normalized());
+  }
+  std::vector<Eigen::Vector3f> map(1000);
+  for (int i = 0; i < 1000; ++i) map[i] = Eigen::Vector3f(0.5f * i, -2.0f, 0.25f);
+  const Eigen::Isometry3d T_body_lidar =
+      Eigen::Translation3d(0.1, 0.0, -0.05) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
+  const std::string path = temp_path("result.mcap");
+  earol::io::write_lio_result_mcap(path, poses, T_body_lidar, map);
+  EXPECT_THROW(earol::io::write_lio_result_mcap(path, {}, T_body_lidar, map), earol::Error);
+  std::vector<earol::io::TumPose> unsorted = poses;
+  std::swap(unsorted[3], unsorted[4]);
+  EXPECT_THROW(
+      earol::io::write_lio_result_mcap(temp_path("bad_result.mcap"), unsorted, T_body_lidar, map),
+      earol::Error);
+  if (!have_python()) GTEST_SKIP() << "/usr/bin/python3 absent: the independent reader needs it";
+  const std::string out = tool_output("dump " + path);
+  for (const char* line :
+       {"channel /tf_static tf2_msgs/msg/TFMessage cdr 1\n",
+        "channel /tf tf2_msgs/msg/TFMessage cdr 25\n",
+        "channel /odometry nav_msgs/msg/Odometry cdr 25\n",
+        "channel /path nav_msgs/msg/Path cdr 1\n",
+        "channel /map sensor_msgs/msg/PointCloud2 cdr 1\n",
+        "summary True footer_crc_ok True stats (53, ", "time_ordered True\n",
+        "tf /tf_static 2 map>odom:0.0,0.0,0.0,0.0,0.0,0.0,1.0 base_link>livox_frame:",
+        "tf /tf 1 odom>base_link:",
+        "cloud /map map 1 1000 x@0:7,y@4:7,z@8:7 0 12 12000 12000 1 0.0 -2.0 0.25 "
+        "rest 0\n"}) {
+    EXPECT_NE(out.find(line), std::string::npos) << line << " not in:\n" << out;
+  }
+  // Every message decodes to its last byte ("rest 0") and holds the poses it was given.
+  const auto o = out.find("\nodometry ");
+  ASSERT_NE(o, std::string::npos) << out;
+  long long sec = 0, nsec = 0;
+  char frame[32] = {}, child[32] = {};
+  double v[7];
+  int rest = -1;
+  ASSERT_EQ(std::sscanf(
+                out.c_str() + o + 1,
+                "odometry /odometry %lld %lld %31s %31s %lf %lf %lf %lf %lf %lf %lf rest %d", &sec,
+                &nsec, frame, child, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &rest),
+            12)
+      << out;
+  EXPECT_STREQ(frame, "odom");
+  EXPECT_STREQ(child, "base_link");
+  EXPECT_EQ(rest, 0);
+  EXPECT_EQ(sec * 1000000000LL + nsec, earol::ns_from_seconds(poses[0].stamp_s));
+  const auto p = out.find("\npath ");
+  ASSERT_NE(p, std::string::npos) << out;
+  int n = 0;
+  ASSERT_EQ(std::sscanf(out.c_str() + p + 1,
+                        "path /path map %d %lld %lld %31s %lf %lf %lf %lf %lf %lf %lf rest %d", &n,
+                        &sec, &nsec, frame, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &rest),
+            12)
+      << out;
+  EXPECT_EQ(n, 25);
+  EXPECT_EQ(rest, 0);
+  EXPECT_STREQ(frame, "map");
+  const Eigen::Quaterniond q_last(poses.back().T.rotation());
+  EXPECT_EQ(v[0], poses.back().T.translation().x());
+  EXPECT_EQ(v[2], poses.back().T.translation().z());
+  EXPECT_EQ(v[5], q_last.z());
+  EXPECT_EQ(v[6], q_last.w());
+  int decoded = 0;
+  for (auto at = out.find(" rest "); at != std::string::npos; at = out.find(" rest ", at + 1)) {
+    EXPECT_EQ(std::atoi(out.c_str() + at + 6), 0) << out.substr(out.rfind('\n', at) + 1, 60);
+    ++decoded;
+  }
+  EXPECT_EQ(decoded, 5);  // /tf_static, /tf, /odometry, /path and /map
 }
 
 // ---- what the format is and what is refused ----------------------------------------------------
