@@ -320,6 +320,66 @@ TEST(Ros2Bag, AChunkFailingItsCrcStopsTheReadAndSaysWhere) {
   EXPECT_FALSE(read_back(path).report.truncated);
 }
 
+TEST(Ros2Bag, ASplitRosbag2FolderIsReadFileAfterFileAndAnUnreadableLastFileEndsIt) {
+  if (!have_python()) GTEST_SKIP() << "/usr/bin/python3 absent: the test-side writer needs it";
+  const std::string folder = temp_path("split");
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  tool("synth " + folder + "/split_0.db3 --db3");
+  tool("synth " + folder + "/split_1.db3 --db3");
+  std::ofstream(folder + "/metadata.yaml")
+      << "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"
+         "  relative_file_paths:\n    - split_0.db3\n    - split_1.db3\n";
+  const ReadBack both = read_back(folder);
+  EXPECT_FALSE(both.report.truncated) << both.report.stop_reason;
+  ASSERT_EQ(both.imu.size(), 120u);
+  ASSERT_EQ(both.scans.size(), 6u);
+  EXPECT_EQ(both.imu[60].stamp_s, both.imu[0].stamp_s);  // the second file, from its start
+  std::vector<ImuSample> first(both.imu.begin(), both.imu.begin() + 60);
+  expect_synth_imu(first);
+  // The recorder died while writing the second file: the first one is still delivered.
+  std::ofstream(folder + "/split_1.db3", std::ios::trunc) << "SQLite format 3";
+  const ReadBack part = read_back(folder);
+  EXPECT_TRUE(part.report.truncated);
+  EXPECT_NE(part.report.stop_reason.find("split_1.db3 (2 of 2)"), std::string::npos)
+      << part.report.stop_reason;
+  expect_synth_imu(part.imu);
+  expect_synth_livox(part.scans);
+}
+
+TEST(Ros2Bag, EncodingsEarolDoesNotReadAreNamed) {
+  // Big-endian CDR (representation 0,0) and a JSON channel, written as raw channels.
+  const std::string path = temp_path("encodings.mcap");
+  {
+    earol::io::McapWriter w(path);
+    const std::uint16_t imu = w.add_channel("/livox/imu", "sensor_msgs/msg/Imu", "");
+    const std::uint16_t json =
+        w.add_channel("/imu_json", "sensor_msgs/msg/Imu", "", "json", "jsonschema");
+    const std::uint16_t lidar =
+        w.add_channel("/livox/lidar", "livox_ros_driver2/msg/CustomMsg", "");
+    std::vector<std::uint8_t> big(400, 0);  // encapsulation 0,0: CDR big-endian
+    w.write(imu, 1000000000, big.data(), big.size());
+    const std::string text = "{}";
+    w.write(json, 1000000000, reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+    w.write(lidar, 1000000000, big.data(), big.size());
+    w.close();
+  }
+  try {
+    read_back(path);
+    ADD_FAILURE() << "big-endian CDR must be refused";
+  } catch (const earol::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("encapsulation 0,0"), std::string::npos) << e.what();
+  }
+  BagSourceConfig cfg;
+  cfg.imu_topic = "/imu_json";
+  try {
+    read_back(path, cfg);
+    ADD_FAILURE() << "a JSON channel must be refused";
+  } catch (const earol::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("in encoding 'json'"), std::string::npos) << e.what();
+  }
+}
+
 // ---- earol's own MCAP writer -------------------------------------------------------------------
 
 std::vector<ImuSample> make_imu(int n, unsigned seed) {

@@ -30,9 +30,12 @@ struct Ros2Folder {
 Ros2Folder inspect_ros2_folder(const std::string& dir);
 
 /// Several storage files of one recording (a split rosbag2 bag, MCAP files of a folder) read
-/// one after another, each through its own reader (bag_reader.cpp).
+/// one after another, each through its own reader (bag_reader.cpp). `unopened`: why the
+/// storage file after the last part could not be opened (empty: all could); reading then ends
+/// there as for a truncated file.
 std::unique_ptr<BagReader> concatenate_bags(BagFormat format,
                                             std::vector<std::unique_ptr<BagReader>> parts,
-                                            std::vector<std::string> names);
+                                            std::vector<std::string> names,
+                                            std::string unopened = {});
 
 }  // namespace earol::io::detail

@@ -84,8 +84,11 @@ namespace {
 class ConcatenatedBag final : public BagReader {
  public:
   ConcatenatedBag(BagFormat format, std::vector<std::unique_ptr<BagReader>> parts,
-                  std::vector<std::string> names)
-      : format_(format), parts_(std::move(parts)), names_(std::move(names)) {}
+                  std::vector<std::string> names, std::string unopened)
+      : format_(format),
+        parts_(std::move(parts)),
+        names_(std::move(names)),
+        unopened_(std::move(unopened)) {}
 
   BagFormat format() const override { return format_; }
 
@@ -116,13 +119,19 @@ class ConcatenatedBag final : public BagReader {
         return out;
       }
     }
-    return {};
+    BagReadOutcome out;
+    if (!unopened_.empty()) {
+      out.truncated = true;
+      out.stop_reason = unopened_;
+    }
+    return out;
   }
 
  private:
   BagFormat format_;
   std::vector<std::unique_ptr<BagReader>> parts_;
   std::vector<std::string> names_;
+  std::string unopened_;
   std::vector<BagTopic> topics_;
   bool loaded_ = false;
 };
@@ -131,9 +140,11 @@ class ConcatenatedBag final : public BagReader {
 
 std::unique_ptr<BagReader> detail::concatenate_bags(BagFormat format,
                                                     std::vector<std::unique_ptr<BagReader>> parts,
-                                                    std::vector<std::string> names) {
-  if (parts.size() == 1) return std::move(parts.front());
-  return std::make_unique<ConcatenatedBag>(format, std::move(parts), std::move(names));
+                                                    std::vector<std::string> names,
+                                                    std::string unopened) {
+  if (parts.size() == 1 && unopened.empty()) return std::move(parts.front());
+  return std::make_unique<ConcatenatedBag>(format, std::move(parts), std::move(names),
+                                           std::move(unopened));
 }
 
 // ---- samples --------------------------------------------------------------------------------

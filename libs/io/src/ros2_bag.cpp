@@ -260,13 +260,24 @@ std::unique_ptr<BagReader> open_ros2_folder(const std::string& dir) {
   const Ros2Folder folder = inspect_ros2_folder(dir);
   std::vector<std::unique_ptr<BagReader>> parts;
   std::vector<std::string> names;
-  for (const std::string& f : folder.files) {
-    EAROL_CHECK(detect_bag_format(f) == folder.format,
-                "rosbag2 folder '" << dir << "' mixes storage formats (" << f << ")");
-    parts.push_back(folder.format == BagFormat::kMcap ? open_mcap_bag(f) : open_sqlite_bag(f));
-    names.push_back(fs::path(f).filename().string());
+  std::string unopened;
+  for (std::size_t i = 0; i < folder.files.size(); ++i) {
+    const std::string& f = folder.files[i];
+    try {
+      EAROL_CHECK(detect_bag_format(f) == folder.format,
+                  "rosbag2 folder '" << dir << "' mixes storage formats (" << f << ")");
+      parts.push_back(folder.format == BagFormat::kMcap ? open_mcap_bag(f) : open_sqlite_bag(f));
+      names.push_back(fs::path(f).filename().string());
+    } catch (const Error& e) {
+      // A later storage file the recorder left unreadable ends the recording there; the
+      // files before it are still read. The first one must open.
+      if (i == 0) throw;
+      unopened = "storage file " + fs::path(f).filename().string() + " (" + std::to_string(i + 1) +
+                 " of " + std::to_string(folder.files.size()) + ") cannot be read: " + e.what();
+      break;
+    }
   }
-  return concatenate_bags(folder.format, std::move(parts), std::move(names));
+  return concatenate_bags(folder.format, std::move(parts), std::move(names), std::move(unopened));
 }
 
 }  // namespace earol::io::detail
