@@ -112,6 +112,8 @@ int run_record(const RecordOptions& o) {
   vehicle.validate();
   EAROL_CHECK(o.format == "ros1" || o.format == "mcap",
               "--format must be ros1 or mcap, got '" << o.format << "'");
+  EAROL_CHECK(o.format == "mcap" || o.compression == "none",
+              "--compression applies to --format mcap only (ROS 1 bags are written uncompressed)");
   const io::LoadedWorld loaded = io::load_world(o.world);
   const sim::FlightPath path = make_path(o, loaded);
 
@@ -133,8 +135,6 @@ int run_record(const RecordOptions& o) {
     io::McapWriter bag(o.out, mo);
     points = write_recording(bag, rec, vehicle.imu.acc_in_g);
   } else {
-    EAROL_CHECK(o.compression == "none",
-                "--compression applies to --format mcap only (ROS 1 bags are written uncompressed)");
     io::BagWriter bag(o.out);
     points = write_recording(bag, rec, vehicle.imu.acc_in_g);
   }

@@ -26,3 +26,21 @@ if(TARGET earol_app AND TARGET earol_deps::rosbag)
   set_tests_properties(io_ros2_lio_same_trajectory PROPERTIES LABELS io TIMEOUT 300
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
+# Bad input to the ROS 2 options: exit code 2 and a one-line reason (tests/apps/cli_check.sh).
+if(TARGET earol_app)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/not_a_recording.mcap "hello\n")
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/empty_folder)
+  foreach(case IN ITEMS
+      "io_cli_lio_not_a_recording|not a recording earol reads|lio;--bag;${CMAKE_CURRENT_BINARY_DIR}/not_a_recording.mcap;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out"
+      "io_cli_lio_empty_folder|no metadata.yaml|lio;--bag;${CMAKE_CURRENT_BINARY_DIR}/empty_folder;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out"
+      "io_cli_record_compression_needs_mcap|--compression applies to --format mcap|record;--world;maze;--compression;zstd;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out.bag"
+      "io_cli_record_unknown_format|--format|record;--world;maze;--format;db3;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out.db3")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 text)
+    list(SUBLIST parts 2 -1 args)
+    add_test(NAME ${name} COMMAND bash ${PROJECT_SOURCE_DIR}/tests/apps/cli_check.sh 2 "${text}"
+                                  $<TARGET_FILE:earol_app> ${args})
+    set_tests_properties(${name} PROPERTIES LABELS io WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endforeach()
+endif()
