@@ -8,7 +8,6 @@
 #include <string>
 
 #include "app_common.hpp"
-#include "bag_index.hpp"
 #include "earol/io/bag_reader.hpp"
 #include "earol/io/lio_yaml.hpp"
 #include "earol/io/mcap_results.hpp"
@@ -21,7 +20,8 @@
 namespace earol::app {
 
 void add_lio_command(CLI::App& app, CommandRunner& runner) {
-  CLI::App* cmd = app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 or ROS 2 recording");
+  CLI::App* cmd =
+      app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 or ROS 2 recording");
   struct Options {
     std::string bag, config, out, json, platform, mount = "tilted", mode = "earol";
   };
@@ -33,10 +33,12 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--config", o->config,
                   "LIO YAML (FAST-LIO keys + earol section, e.g. config/lio/mid360_tilted.yaml)");
   cmd->add_option("--out", o->out, "output folder")->required();
-  cmd->add_option("--platform", o->platform, "platform YAML for the extrinsics (config/platform.yaml)");
+  cmd->add_option("--platform", o->platform,
+                  "platform YAML for the extrinsics (config/platform.yaml)");
   cmd->add_option("--mount", o->mount, "LiDAR mount when no platform file is given")
       ->check(CLI::IsMember({"tilted", "upright"}));
-  cmd->add_option("--mode", o->mode, "earol (paper additions on) or baseline (FAST-LIO2-equivalent)")
+  cmd->add_option("--mode", o->mode,
+                  "earol (paper additions on) or baseline (FAST-LIO2-equivalent)")
       ->check(CLI::IsMember({"earol", "baseline"}));
   cmd->add_option("--json", o->json, "also write stats.json's content here");
   cmd->callback([&runner, o] {
@@ -55,12 +57,10 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       lio::Odometry odom(rc.lio);
       lio::RunRecorder rec;
       rec.attach(odom);
-      // Progress by message index: a ROS 1 bag's index says how many IMU and LiDAR messages
-      // there are (unknown for other formats and an unindexed bag: then only counts are shown).
+      // Progress by message index: the recording's index says how many IMU and LiDAR messages
+      // there are (unknown for an unindexed or cut file: then only counts are shown).
       const std::optional<std::size_t> total_messages =
-          io::detect_bag_format(o->bag) == io::BagFormat::kRos1
-              ? indexed_message_count(o->bag, {rc.source.imu_topic, rc.source.lidar_topic})
-              : std::nullopt;
+          io::open_bag(o->bag)->message_count({rc.source.imu_topic, rc.source.lidar_topic});
       Progress progress("lio");
       std::size_t messages = 0, scans_read = 0;
       double first_stamp = -1.0, last_stamp = -1.0;

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
 #include "common/data_dir.hpp"
@@ -152,6 +153,14 @@ void expect_synth_recording(const std::string& path, BagFormat format) {
     EXPECT_EQ(poses[p].stamp_s, earol::seconds_from_ns(kT0Ns + 100000000LL * p));
     EXPECT_TRUE(poses[p].T.translation().isApprox(Eigen::Vector3d(1.0 * p, 2.0 * p, 0.5)));
     EXPECT_TRUE(poses[p].T.linear().isApprox(q.toRotationMatrix(), 1e-12));
+  }
+  // The counts without reading: SQLite counts; the tool's MCAP files have no summary.
+  const std::optional<std::size_t> count =
+      earol::io::open_bag(path)->message_count({"/livox/imu", "/livox/lidar"});
+  if (format == BagFormat::kRos2Sqlite) {
+    EXPECT_EQ(count, std::optional<std::size_t>(63));
+  } else {
+    EXPECT_FALSE(count.has_value());
   }
   const auto topics = earol::io::bag_topics(path);
   ASSERT_EQ(topics.size(), 4u);
@@ -555,6 +564,12 @@ TEST(Ros2Bag, Ros1AndMcapWritersGiveTheSameSamples) {
     }
     write_mcap(mcap, "zstd", 5, 2000, in_g);
     const ReadBack a = read_back(ros1), b = read_back(mcap);
+    // Both indexes (librosbag's, the MCAP summary's statistics) count what is delivered.
+    for (const std::string& path : {ros1, mcap}) {
+      EXPECT_EQ(earol::io::open_bag(path)->message_count({"/livox/imu", "/ground_truth"}),
+                std::optional<std::size_t>(100 + 5))
+          << path;
+    }
     EXPECT_EQ(a.report.acc_in_g, in_g);
     EXPECT_EQ(b.report.acc_in_g, in_g);
     ASSERT_EQ(a.imu.size(), b.imu.size());

@@ -92,6 +92,16 @@ class ConcatenatedBag final : public BagReader {
 
   BagFormat format() const override { return format_; }
 
+  std::optional<std::size_t> message_count(const std::set<std::string>& topics) override {
+    std::size_t n = 0;
+    for (auto& part : parts_) {
+      const std::optional<std::size_t> m = part->message_count(topics);
+      if (!m) return std::nullopt;
+      n += *m;
+    }
+    return n;
+  }
+
   const std::vector<BagTopic>& topics() override {
     if (!loaded_) {
       loaded_ = true;

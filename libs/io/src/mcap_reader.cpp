@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "bag_formats.hpp"
@@ -388,19 +389,58 @@ class McapReader final : public BagReader {
       std::uint64_t len = 0;
       std::memcpy(&len, summary.data() + at + 1, 8);
       if (len > summary.size() - at - 9) return false;
-      if (!pass.record(summary[at], summary.data() + at + 9, static_cast<std::size_t>(len), 0,
-                       nullptr))
+      if (summary[at] == kOpStatistics) {
+        statistics(summary.data() + at + 9, static_cast<std::size_t>(len));
+      } else if (!pass.record(summary[at], summary.data() + at + 9, static_cast<std::size_t>(len),
+                              0, nullptr)) {
         return false;
+      }
       at += 9 + static_cast<std::size_t>(len);
     }
     if (pass.channels.empty()) return false;
-    for (const auto& [id, t] : pass.channels) topics_.push_back(t);
+    for (const auto& [id, t] : pass.channels) {
+      topics_.push_back(t);
+      channel_topic_[id] = t.topic;
+    }
     return true;
   }
 
+  /// channel_message_counts of the summary's Statistics record.
+  void statistics(const std::uint8_t* data, std::size_t size) {
+    // message_count u64, schema_count u16, channel, attachment, metadata, chunk counts u32,
+    // start and end time u64, then the map.
+    constexpr std::size_t kMapAt = 8 + 2 + 4 * 4 + 8 + 8;
+    Cursor c(data, size);
+    const std::uint8_t* skipped = nullptr;
+    std::uint32_t map_size = 0;
+    if (!c.take(kMapAt, skipped) || !c.get(map_size) || map_size > c.remaining()) return;
+    for (std::uint32_t i = 0; i + 10 <= map_size; i += 10) {
+      std::uint16_t id = 0;
+      std::uint64_t n = 0;
+      c.get(id);
+      c.get(n);
+      counts_[id] = n;
+    }
+  }
+
+ public:
+  std::optional<std::size_t> message_count(const std::set<std::string>& topics) override {
+    this->topics();
+    if (counts_.empty()) return std::nullopt;
+    std::size_t n = 0;
+    for (const auto& [id, count] : counts_) {
+      const auto t = channel_topic_.find(id);
+      if (t != channel_topic_.end() && topics.count(t->second)) n += count;
+    }
+    return n;
+  }
+
+ private:
   std::string path_;
   std::uint64_t file_size_ = 0;
   std::vector<BagTopic> topics_;
+  std::map<std::uint16_t, std::string> channel_topic_;  // from the summary
+  std::map<std::uint16_t, std::uint64_t> counts_;       // from the summary's statistics
   bool loaded_ = false;
 };
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include "bag_formats.hpp"
 #include "earol/core/error.hpp"
@@ -75,6 +76,21 @@ class SqliteBag final : public BagReader {
 
   BagFormat format() const override { return BagFormat::kRos2Sqlite; }
   const std::vector<BagTopic>& topics() override { return topics_; }
+
+  std::optional<std::size_t> message_count(const std::set<std::string>& topics) override {
+    if (!short_note_.empty()) return std::nullopt;  // a cut file: counting may fail midway
+    std::size_t n = 0;
+    Statement s(db_, "SELECT COUNT(*) FROM messages WHERE topic_id = ?");
+    if (!s.ok()) return std::nullopt;
+    for (std::size_t i = 0; i < topics_.size(); ++i) {
+      if (!topics.count(topics_[i].topic)) continue;
+      sqlite3_reset(s.get());
+      sqlite3_bind_int64(s.get(), 1, topic_ids_[i]);
+      if (sqlite3_step(s.get()) != SQLITE_ROW) return std::nullopt;
+      n += static_cast<std::size_t>(sqlite3_column_int64(s.get(), 0));
+    }
+    return n;
+  }
 
   BagReadOutcome read(const std::set<std::string>& topics,
                       const std::function<void(const BagMessage&)>& on_message) override {

@@ -12,9 +12,9 @@
 #include <set>
 #include <sstream>
 
+#include "bag_formats.hpp"
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
-#include "bag_formats.hpp"
 #include "rosbag_messages.hpp"
 
 #ifdef EAROL_HAVE_ROSBAG
@@ -450,6 +450,16 @@ class Ros1BagReader final : public BagReader {
 
   BagFormat format() const override { return BagFormat::kRos1; }
 
+  std::optional<std::size_t> message_count(const std::set<std::string>& topics) override {
+    if (!open_error_.empty()) return std::nullopt;
+    try {
+      const std::vector<std::string> topic_list(topics.begin(), topics.end());
+      return static_cast<std::size_t>(rosbag::View(bag_, rosbag::TopicQuery(topic_list)).size());
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
+
   const std::vector<BagTopic>& topics() override {
     if (topics_loaded_) return topics_;
     topics_loaded_ = true;
@@ -471,7 +481,9 @@ class Ros1BagReader final : public BagReader {
                       const std::function<void(const BagMessage&)>& on_message) override {
     if (!open_error_.empty()) {
       const OnMessage forward = [&](const Connection& c, std::int64_t t, const std::uint8_t* d,
-                                    std::size_t n) { on_message(BagMessage{&c, t, d, n}); };
+                                    std::size_t n) {
+        on_message(BagMessage{&c, t, d, n});
+      };
       SequentialScanner messages_pass(path_, topics, &forward);
       ScanOutcome out = messages_pass.run();
       out.truncated = true;
@@ -500,8 +512,8 @@ class Ros1BagReader final : public BagReader {
         time_ns = static_cast<std::int64_t>(m.getTime().toNSec());
       } catch (const std::exception& e) {
         out.truncated = true;
-        out.stop_reason = std::string("unreadable message after bag time ") +
-                          format_time(last_ns) + ": " + e.what();
+        out.stop_reason = std::string("unreadable message after bag time ") + format_time(last_ns) +
+                          ": " + e.what();
         break;
       }
       on_message(BagMessage{&c, time_ns, buffer.data(), buffer.size()});
@@ -510,8 +522,8 @@ class Ros1BagReader final : public BagReader {
         ++it;
       } catch (const std::exception& e) {
         out.truncated = true;
-        out.stop_reason = std::string("unreadable data after bag time ") + format_time(last_ns) +
-                          ": " + e.what();
+        out.stop_reason =
+            std::string("unreadable data after bag time ") + format_time(last_ns) + ": " + e.what();
         break;
       }
     }

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -67,6 +68,12 @@ class BagReader {
   /// what was delivered stays delivered. Exceptions of `on_message` propagate.
   virtual BagReadOutcome read(const std::set<std::string>& topics,
                               const std::function<void(const BagMessage&)>& on_message) = 0;
+  /// How many messages read() would deliver on `topics`, when the file says so without being
+  /// read (ROS 1 index, MCAP summary statistics, SQLite count); nullopt otherwise.
+  virtual std::optional<std::size_t> message_count(const std::set<std::string>& topics) {
+    (void)topics;
+    return std::nullopt;
+  }
 };
 
 /// Open a recording of any supported format (see detect_bag_format). Throws earol::Error for a
