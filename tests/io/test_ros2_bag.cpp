@@ -389,6 +389,64 @@ TEST(Ros2Bag, EncodingsEarolDoesNotReadAreNamed) {
   }
 }
 
+TEST(Ros2Bag, Ros1EncodedMcapIsReadWithTheRos1Decoders) {
+  // `mcap convert` of a ROS 1 bag keeps ROS 1 serialization (message_encoding "ros1", no MD5):
+  // the ROS 1 wire format is written here by hand (u32 seq, u32 sec, u32 nsec, u32-prefixed
+  // frame_id, then the fields packed).
+  auto header = [](std::vector<std::uint8_t>& b, std::uint32_t sec, std::uint32_t nsec) {
+    put<std::uint32_t>(b, 0);
+    put<std::uint32_t>(b, sec);
+    put<std::uint32_t>(b, nsec);
+    put<std::uint32_t>(b, 5);
+    b.insert(b.end(), {'f', 'r', 'a', 'm', 'e'});
+  };
+  const std::string path = temp_path("ros1_encoded.mcap");
+  {
+    earol::io::McapWriter w(path);
+    const std::uint16_t imu = w.add_channel("/livox/imu", "sensor_msgs/Imu", "", "ros1", "ros1msg");
+    const std::uint16_t lidar =
+        w.add_channel("/livox/lidar", "livox_ros_driver2/CustomMsg", "", "ros1", "ros1msg");
+    for (std::uint32_t i = 0; i < 30; ++i) {
+      std::vector<std::uint8_t> b;
+      header(b, 100, 5000000 * i);
+      for (int k = 0; k < 4 + 9; ++k) put<double>(b, 0.0);
+      for (double v : {0.1, 0.2, 0.3}) put<double>(b, v * i);
+      for (int k = 0; k < 9; ++k) put<double>(b, 0.0);
+      for (double v : {0.0, 0.0, 1.0}) put<double>(b, v);  // in g
+      for (int k = 0; k < 9; ++k) put<double>(b, 0.0);
+      w.write(imu, 100000000000LL + 5000000LL * i, b.data(), b.size());
+    }
+    std::vector<std::uint8_t> b;
+    header(b, 100, 500);
+    put<std::uint64_t>(b, 100000000500ULL);
+    put<std::uint32_t>(b, 3);
+    b.insert(b.end(), 4, 0);  // lidar_id, rsvd
+    put<std::uint32_t>(b, 3);
+    for (std::uint32_t k = 0; k < 3; ++k) {  // 19 packed bytes per point
+      put<std::uint32_t>(b, 1000 * k);
+      put<float>(b, 1.0f + k);
+      put<float>(b, 2.0f);
+      put<float>(b, 3.0f);
+      b.insert(b.end(), {static_cast<std::uint8_t>(10 + k), 0x10, static_cast<std::uint8_t>(k)});
+    }
+    w.write(lidar, 100000000500LL, b.data(), b.size());
+    w.close();
+  }
+  const ReadBack back = read_back(path);
+  EXPECT_TRUE(back.report.acc_in_g);
+  ASSERT_EQ(back.imu.size(), 30u);
+  EXPECT_EQ(back.imu[7].gyro_imu.y(), 0.2 * 7);
+  EXPECT_EQ(back.imu[7].acc_imu.z(), earol::kGravity);
+  EXPECT_EQ(back.imu[7].stamp_s, earol::seconds_from_ns(100000000000LL + 35000000LL));
+  ASSERT_EQ(back.scans.size(), 1u);
+  ASSERT_EQ(back.scans[0].points.size(), 3u);
+  EXPECT_EQ(back.scans[0].points[2].x, 3.0f);
+  EXPECT_EQ(back.scans[0].points[2].intensity, 12.0f);
+  EXPECT_EQ(back.scans[0].points[2].tag, 0x10);
+  EXPECT_EQ(back.scans[0].points[2].line, 2);
+  EXPECT_EQ(back.scans[0].stamp_s, earol::seconds_from_ns(100000000500LL));
+}
+
 // ---- earol's own MCAP writer -------------------------------------------------------------------
 
 std::vector<ImuSample> make_imu(int n, unsigned seed) {
