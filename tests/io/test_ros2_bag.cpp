@@ -822,6 +822,15 @@ TEST(Ros2Bag, TheFormatIsToldByContentAndBadInputIsNamed) {
          "  relative_file_paths:\n    - gone_0.mcap\n";
   EXPECT_NE(error_of(empty_dir).find("gone_0.mcap"), std::string::npos) << error_of(empty_dir);
   EXPECT_NE(error_of(temp_path("no_such.db3")).find("no_such.db3"), std::string::npos);
+  std::ofstream(empty_dir + "/metadata.yaml")
+      << "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
+         "  compression_mode: MESSAGE\n  compression_format: zstd\n"
+         "  relative_file_paths:\n    - gone_0.db3\n";
+  EXPECT_NE(error_of(empty_dir).find("compression_mode: message"), std::string::npos)
+      << error_of(empty_dir);
+  const std::string zst = temp_path("file.db3.zstd");
+  std::ofstream(zst) << "\x28\xB5\x2F\xFD rest";
+  EXPECT_NE(error_of(zst).find("zstd -d"), std::string::npos) << error_of(zst);
 
   BagSourceConfig cfg;
   cfg.lidar_topic = "/velodyne_points";

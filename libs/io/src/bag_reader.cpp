@@ -46,6 +46,11 @@ BagFormat detect_file_format(const std::string& path) {
   if (got >= 13 && std::memcmp(head, kRos1Magic, 13) == 0) return BagFormat::kRos1;
   if (got >= 8 && std::memcmp(head, kMcapMagic, 8) == 0) return BagFormat::kMcap;
   if (got >= 16 && std::memcmp(head, kSqliteMagic, 16) == 0) return BagFormat::kRos2Sqlite;
+  if (got >= 4 && std::memcmp(head, "\x28\xB5\x2F\xFD", 4) == 0) {
+    throw Error("'" + path +
+                "' is zstd-compressed as a whole (rosbag2 file compression): decompress it "
+                "first (zstd -d) and read the file inside");
+  }
   if (got >= 8 && std::memcmp(head, "#ROSBAG ", 8) == 0) {
     throw Error("'" + path + "' is a ROS 1 bag of an older format (" + std::string(head, 12) +
                 "); earol reads format 2.0 (rosbag fix converts)");

@@ -233,6 +233,15 @@ Ros2Folder inspect_ros2_folder(const std::string& dir) {
         throw Error(metadata.string() + ": no rosbag2_bagfile_information (not a rosbag2 bag)");
       }
       if (info["storage_identifier"]) storage = info["storage_identifier"].as<std::string>();
+      // rosbag2's own compression: of whole files (.db3.zstd) or of every message payload.
+      const std::string mode =
+          info["compression_mode"] ? info["compression_mode"].as<std::string>() : "";
+      if (mode == "MESSAGE" || mode == "message") {
+        throw Error("rosbag2 folder '" + dir +
+                    "' compresses every message (compression_mode: message), which earol does "
+                    "not read: `ros2 bag convert` it without compression, or record to MCAP "
+                    "with chunk compression instead");
+      }
       for (const YAML::Node& f : info["relative_file_paths"]) {
         folder.files.push_back((root / f.as<std::string>()).string());
       }
