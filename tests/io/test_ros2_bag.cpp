@@ -705,6 +705,35 @@ TEST(Ros2Bag, TruncatedMcapAndDb3DeliverAPrefixAndSayWhereTheyStopped) {
   EXPECT_EQ(back.imu.size(), rec.imu.size());
 }
 
+TEST(Ros2Bag, DamagedMcapBytesGiveAnErrorOrAPrefixNeverACrash) {
+  // Every byte position class: record headers, chunk fields, compressed data, CDR payloads.
+  for (const std::string compression : {"", "zstd", "lz4"}) {
+    const std::string source = temp_path("damage_src.mcap");
+    const Recording rec = write_mcap(source, compression, 3, 300);
+    const std::vector<std::uint8_t> clean = read_file(source);
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<std::size_t> at(0, clean.size() - 1);
+    std::uniform_int_distribution<int> value(0, 255);
+    const std::string path = temp_path("damaged.mcap");
+    int errors = 0, prefixes = 0;
+    for (int trial = 0; trial < 150; ++trial) {
+      std::vector<std::uint8_t> bytes = clean;
+      for (int k = 0; k < 1 + trial % 4; ++k)
+        bytes[at(rng)] = static_cast<std::uint8_t>(value(rng));
+      write_file(path, bytes);
+      try {
+        const ReadBack back = read_back(path);
+        ++prefixes;
+        EXPECT_LE(back.scans.size(), rec.scans.size());
+        EXPECT_LE(back.imu.size(), rec.imu.size());
+      } catch (const earol::Error&) {
+        ++errors;  // anything else (std::bad_alloc, std::out_of_range, a crash) fails the test
+      }
+    }
+    EXPECT_EQ(errors + prefixes, 150) << compression;
+  }
+}
+
 // ---- the odometry result for viewers -------------------------------------------------------
 
 TEST(Ros2Bag, LioResultMcapHoldsTheTopicsTypesAndCountsViewersExpect) {
