@@ -63,9 +63,11 @@ class BagReader {
   virtual BagFormat format() const = 0;
   /// Every topic of the recording (a ROS 1 bag without index: found by a pass over the file).
   virtual const std::vector<BagTopic>& topics() = 0;
-  /// Messages on `topics` to `on_message` in bag time order (equal times: recording order). A
-  /// truncated or damaged file is read as far as it goes and the outcome says where it stopped;
-  /// what was delivered stays delivered. Exceptions of `on_message` propagate.
+  /// Messages on `topics` to `on_message` in bag time order (equal times: recording order):
+  /// fully for an indexed ROS 1 bag and a .db3, within each chunk for a sequentially read ROS 1
+  /// bag and for MCAP (recorders write chunks in time order). A truncated or damaged file is
+  /// read as far as it goes and the outcome says where it stopped; what was delivered stays
+  /// delivered. Exceptions of `on_message` propagate.
   virtual BagReadOutcome read(const std::set<std::string>& topics,
                               const std::function<void(const BagMessage&)>& on_message) = 0;
   /// How many messages read() would deliver on `topics`, when the file says so without being
