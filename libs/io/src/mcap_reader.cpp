@@ -425,7 +425,11 @@ class McapReader final : public BagReader {
 
  public:
   std::optional<std::size_t> message_count(const std::set<std::string>& topics) override {
-    this->topics();
+    if (!loaded_) {
+      // Only the summary counts cheaply; without one the answer would cost a pass.
+      if (!topics_from_summary()) return std::nullopt;
+      loaded_ = true;
+    }
     if (counts_.empty()) return std::nullopt;
     std::size_t n = 0;
     for (const auto& [id, count] : counts_) {
