@@ -1,14 +1,16 @@
-// `earol lio --bag X.bag [--config FILE] --out DIR`: run the LiDAR-inertial odometry over a
-// ROS 1 bag as fast as it goes and write DIR/trajectory.tum (T_world_body), DIR/map.pcd (the
-// separate downsampled global map) and DIR/stats.json.
+// `earol lio --bag X [--config FILE] --out DIR`: run the LiDAR-inertial odometry over a
+// recording (ROS 1 bag, rosbag2 folder, .db3 or .mcap) as fast as it goes and write
+// DIR/trajectory.tum (T_world_body), DIR/map.pcd (the separate downsampled global map),
+// DIR/stats.json and DIR/result.mcap (trajectory, tf, path and map for viewers).
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "app_common.hpp"
-#include "bag_index.hpp"
+#include "earol/io/bag_reader.hpp"
 #include "earol/io/lio_yaml.hpp"
+#include "earol/io/mcap_results.hpp"
 #include "earol/io/rosbag.hpp"
 #include "earol/io/vehicle_config.hpp"
 #include "earol/lio/odometry.hpp"
@@ -18,19 +20,25 @@
 namespace earol::app {
 
 void add_lio_command(CLI::App& app, CommandRunner& runner) {
-  CLI::App* cmd = app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 bag");
+  CLI::App* cmd =
+      app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 or ROS 2 recording");
   struct Options {
     std::string bag, config, out, json, platform, mount = "tilted", mode = "earol";
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("--bag", o->bag, "ROS 1 bag with IMU and LiDAR topics")->required();
+  cmd->add_option("--bag", o->bag,
+                  "recording with IMU and LiDAR topics: ROS 1 bag, rosbag2 folder, .db3 or .mcap "
+                  "(told by content)")
+      ->required();
   cmd->add_option("--config", o->config,
                   "LIO YAML (FAST-LIO keys + earol section, e.g. config/lio/mid360_tilted.yaml)");
   cmd->add_option("--out", o->out, "output folder")->required();
-  cmd->add_option("--platform", o->platform, "platform YAML for the extrinsics (config/platform.yaml)");
+  cmd->add_option("--platform", o->platform,
+                  "platform YAML for the extrinsics (config/platform.yaml)");
   cmd->add_option("--mount", o->mount, "LiDAR mount when no platform file is given")
       ->check(CLI::IsMember({"tilted", "upright"}));
-  cmd->add_option("--mode", o->mode, "earol (paper additions on) or baseline (FAST-LIO2-equivalent)")
+  cmd->add_option("--mode", o->mode,
+                  "earol (paper additions on) or baseline (FAST-LIO2-equivalent)")
       ->check(CLI::IsMember({"earol", "baseline"}));
   cmd->add_option("--json", o->json, "also write stats.json's content here");
   cmd->callback([&runner, o] {
@@ -49,10 +57,10 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       lio::Odometry odom(rc.lio);
       lio::RunRecorder rec;
       rec.attach(odom);
-      // Progress by message index: the bag's index says how many IMU and LiDAR messages
-      // there are (unknown for an unindexed bag: then only the counts are shown).
+      // Progress by message index: the recording's index says how many IMU and LiDAR messages
+      // there are (unknown for an unindexed or cut file: then only counts are shown).
       const std::optional<std::size_t> total_messages =
-          indexed_message_count(o->bag, {rc.source.imu_topic, rc.source.lidar_topic});
+          io::open_bag(o->bag)->message_count({rc.source.imu_topic, rc.source.lidar_topic});
       Progress progress("lio");
       std::size_t messages = 0, scans_read = 0;
       double first_stamp = -1.0, last_stamp = -1.0;
@@ -84,8 +92,17 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       };
       const io::BagReadReport report = io::read_bag(o->bag, rc.source, on_imu, on_scan);
       write_lio_outputs(o->out, odom, rec);
+      // The same result for viewers: trajectory, tf, path and map in one MCAP file.
+      const std::vector<io::TumPose> poses = tum_poses(rec);
+      if (!poses.empty()) {
+        std::vector<Eigen::Vector3f> map;
+        for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
+        io::write_lio_result_mcap(o->out + "/result.mcap", poses,
+                                  odom.T_body_imu() * rc.lio.T_imu_lidar, map);
+      }
       nlohmann::json stats = lio_stats_json(odom, rec);
       stats["bag"] = o->bag;
+      stats["bag_format"] = report.format;
       stats["imu_messages"] = report.imu_messages;
       stats["lidar_messages"] = report.lidar_messages;
       stats["skipped_messages"] = report.skipped_messages;
