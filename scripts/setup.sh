@@ -23,7 +23,7 @@ packages=(
   python3-matplotlib python3-numpy  # plots of earol sim / bench
   libstb-dev                        # PNG output of entropy images
   robin-map-dev                     # open-addressing hash map of the voxel maps
-  libsqlite3-dev libzstd-dev liblz4-dev   # ROS 2 bags: rosbag2 .db3 (SQLite), MCAP chunks (zstd, lz4)
+  libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev   # ROS 2 bags: rosbag2 .db3 (SQLite), MCAP chunks (zstd, lz4), CRC32 (zlib)
   libceres-dev                      # pose-graph optimisation of the relocalization
 )
 
