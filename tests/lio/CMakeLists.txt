@@ -1,7 +1,7 @@
 # One executable per test_*.cpp, ctest label `lio`. Tests that need files (real data, the
 # simulator) link earol::io / earol::sim where those exist.
 earol_add_tests_from_glob(lio LIBS earol::lio)
-foreach(extra IN ITEMS registration odometry)
+foreach(extra IN ITEMS registration odometry place_descriptor relocalizer)
   if(TARGET test_lio_${extra})
     foreach(m IN ITEMS io sim)
       if(TARGET earol::${m})
