@@ -34,3 +34,6 @@ set_tests_properties(apps_bench_localization_laps PROPERTIES LABELS apps TIMEOUT
 # `earol bench localization --mode earol,baseline`: both modes over one recording equal separate runs (~10 s).
 add_test(NAME apps_bench_localization_modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_localization_modes.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_localization_modes)
 set_tests_properties(apps_bench_localization_modes PROPERTIES LABELS apps TIMEOUT 120)
+# `earol bench reloc` on the maze with 6 restarts: the relocalization JSON contract (seconds).
+add_test(NAME apps_bench_reloc_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_reloc_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_reloc_smoke)
+set_tests_properties(apps_bench_reloc_smoke PROPERTIES LABELS apps TIMEOUT 120)

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "earol/core/error.hpp"
@@ -9,6 +10,7 @@
 #include "earol/core/so3.hpp"
 #include "earol/lio/ieskf.hpp"
 #include "earol/lio/registration.hpp"
+#include "earol/mapping/plane_fit.hpp"
 #include "earol/mapping/voxel_filter.hpp"
 
 namespace earol::lio {
@@ -24,20 +26,27 @@ struct Hypothesis {
   double score = -1.0;  ///< fraction of scored points with a map point near
 };
 
-double score_hypothesis(const std::vector<Vec3>& points_level, const Vec3& p_world, double yaw_rad,
-                        const mapping::VoxelHashMap& map, double radius_m,
-                        mapping::NeighborBuffer& nb) {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// `origin_level`: the LiDAR in the levelled frame, for the view direction of every point.
+double score_hypothesis(const std::vector<Vec3>& points_level, const Vec3& origin_level,
+                        const Vec3& p_world, double yaw_rad, const mapping::VoxelHashMap& map,
+                        double radius_m, mapping::NeighborBuffer& nb) {
   const Mat3 R = so3::rot_z(yaw_rad);
   int hits = 0;
   for (const Vec3& p : points_level) {
-    if (map.knn(R * p + p_world, 1, radius_m, nb) > 0) ++hits;
+    const Vec3 view = R * (origin_level - p);
+    if (map.knn(R * p + p_world, view, 1, radius_m, nb) > 0) ++hits;
   }
   return points_level.empty() ? 0.0 : static_cast<double>(hits) / points_level.size();
 }
 
-// The grid of hypotheses around `center` (offsets −n…n steps horizontally, −1…1 vertically
-// and in yaw), best first; the `keep` best are returned.
-std::vector<Hypothesis> grid_search(const std::vector<Vec3>& points_level, const Hypothesis& center,
+// The grid of hypotheses around `center` (offsets −n…n steps horizontally, −1…1 in yaw and,
+// when z_m > 0, vertically), best first; the `keep` best are returned.
+std::vector<Hypothesis> grid_search(const std::vector<Vec3>& points_level, const Vec3& origin_level,
+                                    const Hypothesis& center,
                                     double radius_m, double step_m, double z_m, double yaw_step_rad,
                                     double score_radius_m, int keep,
                                     const mapping::VoxelHashMap& map) {
@@ -45,14 +54,16 @@ std::vector<Hypothesis> grid_search(const std::vector<Vec3>& points_level, const
   const int n = static_cast<int>(std::floor(radius_m / step_m + 1e-9));
   std::vector<Hypothesis> all;
   all.reserve(static_cast<std::size_t>((2 * n + 1) * (2 * n + 1) * 9));
+  const int nz = z_m > 0.0 ? 1 : 0;
   for (int dyaw = -1; dyaw <= 1; ++dyaw) {
-    for (int iz = -1; iz <= 1; ++iz) {
+    for (int iz = -nz; iz <= nz; ++iz) {
       for (int ix = -n; ix <= n; ++ix) {
         for (int iy = -n; iy <= n; ++iy) {
           Hypothesis h;
           h.p_world = center.p_world + Vec3(ix * step_m, iy * step_m, iz * z_m);
           h.yaw_rad = center.yaw_rad + dyaw * yaw_step_rad;
-          h.score = score_hypothesis(points_level, h.p_world, h.yaw_rad, map, score_radius_m, nb);
+          h.score = score_hypothesis(points_level, origin_level, h.p_world, h.yaw_rad, map,
+                                     score_radius_m, nb);
           all.push_back(h);
         }
       }
@@ -71,12 +82,54 @@ struct Verification {
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
   int inliers = 0;
   double inlier_ratio = 0.0;
+  double structure_inlier_ratio = 0.0;
+  double free_space_violation = 0.0;
   double mean_abs_residual_m = 0.0;
   double constraint = 0.0;
   int iterations = 0;
 };
 
-Verification register_and_verify(const std::vector<Vec3>& points_body, const Mat3& R_level_body,
+// The fraction of the rays from the LiDAR to `rays_body` (body frame, with the normals of
+// their local planes in the query) at pose x that pass through a mapped surface well before
+// their end: a map point within free_space_radius_m of the ray, from min_range_m on. At the
+// true pose the rays travel through space the map saw as free; at a wrong pose in a
+// similar-looking place they cross its walls. The march stops short of the end by
+// max(free_space_end_margin_m, 25 % of the range, 1.5 r / |n·d|): where a ray at incidence
+// n·d comes within r of its own surface, or nears the floor. Rays too grazing to check do not
+// count.
+double free_space_violation(const std::vector<Vec3>& rays_body, const std::vector<Vec3>& normals_body,
+                            const NavState& x, const Vec3& origin_body,
+                            const mapping::VoxelHashMap& map, const RelocalizerConfig& c) {
+  const Vec3 o = x.R_world_imu * origin_body + x.p_world_imu;
+  mapping::NeighborBuffer nb;
+  int violated = 0, checked = 0;
+  for (std::size_t i = 0; i < rays_body.size(); ++i) {
+    const Vec3 d_body = rays_body[i] - origin_body;
+    const double range = d_body.norm();
+    if (range <= 0.0) continue;
+    const double incidence = std::abs(normals_body[i].dot(d_body)) / range;
+    const double stop =
+        range - std::max({c.free_space_end_margin_m, 0.25 * range,
+                          1.5 * c.free_space_radius_m / std::max(incidence, 1e-3)});
+    if (stop <= c.min_range_m) continue;
+    ++checked;
+    const Vec3 dir = x.R_world_imu * d_body / range;
+    for (double s = c.min_range_m; s < stop; s += c.free_space_step_m) {
+      if (map.knn(o + s * dir, 1, c.free_space_radius_m, nb) > 0) {
+        ++violated;
+        break;
+      }
+    }
+  }
+  return checked > 0 ? static_cast<double>(violated) / checked : 0.0;
+}
+
+// `structure[i]`: point i is not on a horizontal surface of the query (floor, ground, roof):
+// the points that tell one place from another, where the floor matches anywhere.
+Verification register_and_verify(const std::vector<Vec3>& points_body,
+                                 const std::vector<std::uint8_t>& structure,
+                                 const std::vector<Vec3>& rays_body,
+                                 const std::vector<Vec3>& ray_normals_body, const Mat3& R_level_body,
                                  const Vec3& gravity_unit_body, const Hypothesis& start,
                                  const mapping::VoxelHashMap& map, const RelocalizerConfig& c) {
   using Reason = RelocalizationResult::Reason;
@@ -85,7 +138,8 @@ Verification register_and_verify(const std::vector<Vec3>& points_body, const Mat
   opt.max_neighbor_dist_m = c.max_neighbor_dist_m;
   opt.plane_thickness_m = c.plane_thickness_m;
   opt.robust_scale_m = c.robust_scale_m;
-  opt.lidar_origin_imu = Vec3::Zero();
+  opt.lidar_origin_imu = c.lidar_origin_body;
+  opt.view_consistent = true;  // only where the map keeps view directions
 
   NavState x;
   x.p_world_imu = start.p_world;
@@ -112,13 +166,18 @@ Verification register_and_verify(const std::vector<Vec3>& points_body, const Mat
   // The matches at the converged pose (planes searched again there).
   LinearizedMeasurement lin;
   const MatchStats st = linearize_point_to_plane(x, points_body, map, nullptr, opt, true, cache, lin);
+  int structure_points = 0, structure_inliers = 0;
   for (std::size_t i = 0; i < points_body.size(); ++i) {
+    structure_points += structure[i];
     if (!cache.ok[i]) continue;
     const PlaneFit& pl = cache.planes[i];
     const double res = pl.normal.dot(x.R_world_imu * points_body[i] + x.p_world_imu - pl.centroid);
-    if (std::abs(res) <= c.inlier_distance_m) ++v.inliers;
+    if (std::abs(res) > c.inlier_distance_m) continue;
+    ++v.inliers;
+    structure_inliers += structure[i];
   }
   v.inlier_ratio = static_cast<double>(v.inliers) / std::max<std::size_t>(points_body.size(), 1);
+  v.structure_inlier_ratio = static_cast<double>(structure_inliers) / std::max(structure_points, 1);
   v.mean_abs_residual_m = st.mean_abs_residual_m;
   const Mat3 H_tt = lin.HtWH.topLeftCorner<3, 3>();
   const double trace = H_tt.trace();
@@ -127,7 +186,8 @@ Verification register_and_verify(const std::vector<Vec3>& points_body, const Mat
                        .eigenvalues()
                        .minCoeff();
   }
-  if (v.inliers < c.min_inliers || v.inlier_ratio < c.min_inlier_ratio) {
+  if (v.inliers < c.min_inliers || v.inlier_ratio < c.min_inlier_ratio ||
+      v.structure_inlier_ratio < c.min_structure_inlier_ratio) {
     v.reason = Reason::kTooFewInliers;
     return v;
   }
@@ -149,6 +209,12 @@ Verification register_and_verify(const std::vector<Vec3>& points_body, const Mat
   const double turned = so3::log(x_start.R_world_imu.transpose() * x.R_world_imu).norm();
   if (moved_m > c.max_correction_m || turned > deg_to_rad(c.max_correction_deg)) {
     v.reason = Reason::kLargeCorrection;
+    return v;
+  }
+  v.free_space_violation =
+      free_space_violation(rays_body, ray_normals_body, x, c.lidar_origin_body, map, c);
+  if (v.free_space_violation > c.max_free_space_violation) {
+    v.reason = Reason::kFreeSpaceViolated;
     return v;
   }
   v.reason = Reason::kNone;
@@ -179,7 +245,6 @@ void RelocalizerConfig::validate() const {
   EAROL_CHECK(std::isfinite(search_yaw_deg) && search_yaw_deg >= 0.0,
               "reloc.search_yaw_deg must be >= 0, got " << search_yaw_deg);
   EAROL_CHECK(positive(score_radius_m), "reloc.score_radius_m must be positive, got " << score_radius_m);
-  EAROL_CHECK(refine_hypotheses >= 1, "reloc.refine_hypotheses must be >= 1, got " << refine_hypotheses);
   EAROL_CHECK(max_iterations >= 1, "reloc.max_iterations must be >= 1, got " << max_iterations);
   EAROL_CHECK(positive(convergence_eps), "reloc.convergence_eps must be positive, got " << convergence_eps);
   EAROL_CHECK(num_neighbors >= 3 && num_neighbors <= mapping::kMaxNeighbors,
@@ -198,6 +263,27 @@ void RelocalizerConfig::validate() const {
   EAROL_CHECK(positive(max_tilt_deg), "reloc.max_tilt_deg must be positive, got " << max_tilt_deg);
   EAROL_CHECK(positive(max_correction_m), "reloc.max_correction_m must be positive, got " << max_correction_m);
   EAROL_CHECK(positive(max_correction_deg), "reloc.max_correction_deg must be positive, got " << max_correction_deg);
+  EAROL_CHECK(lidar_origin_body.allFinite(), "reloc.lidar_origin_body must be finite");
+  EAROL_CHECK(std::isfinite(ambiguity_margin) && ambiguity_margin >= 0.0,
+              "reloc.ambiguity_margin must be >= 0, got " << ambiguity_margin);
+  EAROL_CHECK(positive(distinct_m), "reloc.distinct_m must be positive, got " << distinct_m);
+  EAROL_CHECK(positive(distinct_deg), "reloc.distinct_deg must be positive, got " << distinct_deg);
+  EAROL_CHECK(std::isfinite(descriptor_voxel_m) && descriptor_voxel_m >= 0.0,
+              "reloc.descriptor_voxel_m must be >= 0, got " << descriptor_voxel_m);
+  EAROL_CHECK(horizontal_normal_cos > 0.0 && horizontal_normal_cos < 1.0,
+              "reloc.horizontal_normal_cos must be in (0, 1), got " << horizontal_normal_cos);
+  EAROL_CHECK(min_structure_inlier_ratio >= 0.0 && min_structure_inlier_ratio <= 1.0,
+              "reloc.min_structure_inlier_ratio must be in [0, 1], got " << min_structure_inlier_ratio);
+  EAROL_CHECK(max_free_space_rays >= 1, "reloc.max_free_space_rays must be >= 1, got " << max_free_space_rays);
+  EAROL_CHECK(positive(free_space_step_m), "reloc.free_space_step_m must be positive, got " << free_space_step_m);
+  EAROL_CHECK(positive(free_space_radius_m), "reloc.free_space_radius_m must be positive, got " << free_space_radius_m);
+  EAROL_CHECK(std::isfinite(free_space_end_margin_m) && free_space_end_margin_m >= 0.0,
+              "reloc.free_space_end_margin_m must be >= 0, got " << free_space_end_margin_m);
+  EAROL_CHECK(max_free_space_violation >= 0.0 && max_free_space_violation <= 1.0,
+              "reloc.max_free_space_violation must be in [0, 1], got " << max_free_space_violation);
+  EAROL_CHECK(max_registrations >= 1, "reloc.max_registrations must be >= 1, got " << max_registrations);
+  EAROL_CHECK(std::isfinite(register_score_margin) && register_score_margin >= 0.0,
+              "reloc.register_score_margin must be >= 0, got " << register_score_margin);
 }
 
 const char* to_string(RelocalizationResult::Reason reason) {
@@ -210,6 +296,8 @@ const char* to_string(RelocalizationResult::Reason reason) {
     case R::kUnconstrained: return "unconstrained";
     case R::kInconsistentTilt: return "inconsistent_tilt";
     case R::kLargeCorrection: return "large_correction";
+    case R::kFreeSpaceViolated: return "free_space_violated";
+    case R::kAmbiguous: return "ambiguous";
   }
   return "unknown";
 }
@@ -222,6 +310,23 @@ Mat3 level_from_gravity(const Vec3& gravity_body) {
       .toRotationMatrix();
 }
 
+namespace {
+
+// The cloud the descriptors see: finite points outside the airframe, levelled, downsampled
+// (so that the descriptors weigh surfaces, not the scan pattern's density).
+std::vector<Vec3> descriptor_cloud(const std::vector<Vec3>& points_body, const Mat3& R_level_body,
+                                   const RelocalizerConfig& c) {
+  std::vector<Vec3> level;
+  level.reserve(points_body.size());
+  for (const Vec3& p : points_body) {
+    if (p.allFinite() && p.norm() >= c.min_range_m) level.push_back(R_level_body * p);
+  }
+  if (c.descriptor_voxel_m <= 0.0) return level;
+  return mapping::voxel_downsample(level, c.descriptor_voxel_m);
+}
+
+}  // namespace
+
 Keyframe make_keyframe(const std::vector<Vec3>& points_body, const Eigen::Isometry3d& T_world_body,
                        const RelocalizerConfig& config) {
   config.validate();
@@ -230,11 +335,7 @@ Keyframe make_keyframe(const std::vector<Vec3>& points_body, const Eigen::Isomet
   kf.T_world_body = T_world_body;
   const Mat3 R_world_body = T_world_body.linear();
   kf.R_level_body = level_from_gravity(R_world_body.transpose() * Vec3(0.0, 0.0, -1.0));
-  std::vector<Vec3> level;
-  level.reserve(points_body.size());
-  for (const Vec3& p : points_body) {
-    if (p.allFinite() && p.norm() >= config.min_range_m) level.push_back(kf.R_level_body * p);
-  }
+  const std::vector<Vec3> level = descriptor_cloud(points_body, kf.R_level_body, config);
   kf.sh = spherical_harmonic_descriptor(level, config.sh);
   kf.scan_context = make_scan_context(level, config.scan_context);
   return kf;
@@ -249,45 +350,94 @@ Relocalizer::Relocalizer(const RelocalizerConfig& config, const KeyframeDatabase
 RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_body,
                                              const Vec3& gravity_body) const {
   using Status = RelocalizationResult::Status;
+  using Reason = RelocalizationResult::Reason;
+  using SteadyClock = std::chrono::steady_clock;
   const RelocalizerConfig& c = config_;
   RelocalizationResult result;
   if (keyframes_->empty()) return result;  // kNoKeyframes
+  const auto t_start = SteadyClock::now();
 
   // 1. Level with the gravity estimate.
   const Mat3 R_level_body = level_from_gravity(gravity_body);
   const Vec3 g_unit_body = gravity_body.normalized();
-  // The scene: finite points outside the airframe.
-  std::vector<Vec3> scene_body, level;
+  std::vector<Vec3> scene_body;
   scene_body.reserve(points_body.size());
-  level.reserve(points_body.size());
   for (const Vec3& p : points_body) {
-    if (!p.allFinite() || p.norm() < c.min_range_m) continue;
-    scene_body.push_back(p);
-    level.push_back(R_level_body * p);
+    if (p.allFinite() && p.norm() >= c.min_range_m) scene_body.push_back(p);
   }
 
-  // Registration points (body frame) and scoring points (levelled): voxel-downsampled, then
-  // a uniform stride down to the caps.
-  mapping::VoxelDownsampler down;
-  std::vector<Vec3> reg_body;
-  down.apply(scene_body, c.scan_voxel_m, reg_body);
+  // Registration points (body frame): voxel-downsampled, then a uniform stride to the cap.
+  std::vector<Vec3> reg_body = mapping::voxel_downsample(scene_body, c.scan_voxel_m);
   if (static_cast<int>(reg_body.size()) < c.min_inliers) {
     result.status = Status::kTooFewPoints;
     return result;
   }
-  const auto strided = [](const std::vector<Vec3>& in, int cap) {
-    if (static_cast<int>(in.size()) <= cap) return in;
-    std::vector<Vec3> out;
-    out.reserve(static_cast<std::size_t>(cap));
-    const double stride = static_cast<double>(in.size()) / cap;
-    for (int i = 0; i < cap; ++i) out.push_back(in[static_cast<std::size_t>(i * stride)]);
-    return out;
-  };
-  reg_body = strided(reg_body, c.max_registration_points);
-  std::vector<Vec3> score_level = strided(reg_body, c.max_score_points);
-  for (Vec3& p : score_level) p = R_level_body * p;
+  if (static_cast<int>(reg_body.size()) > c.max_registration_points) {
+    std::vector<Vec3> kept;
+    kept.reserve(static_cast<std::size_t>(c.max_registration_points));
+    const double stride = static_cast<double>(reg_body.size()) / c.max_registration_points;
+    for (int i = 0; i < c.max_registration_points; ++i) {
+      kept.push_back(reg_body[static_cast<std::size_t>(i * stride)]);
+    }
+    reg_body.swap(kept);
+  }
+  // Which registration points are structure: on a local plane of the query (from its
+  // neighbours in the query) that is not horizontal. Points without a plane (sparse far
+  // returns, vegetation) are not counted as structure: on open ground they are mostly far
+  // ground, which matches anywhere.
+  std::vector<std::uint8_t> structure(reg_body.size(), 0);
+  std::vector<Vec3> normals_body(reg_body.size(), Vec3::Zero());
+  {
+    mapping::VoxelMapConfig qc;
+    qc.voxel_size_m = 1.0;
+    qc.max_points_per_voxel = 64;
+    qc.min_point_spacing_m = 0.0;
+    mapping::VoxelHashMap query_map(qc);
+    query_map.insert(reg_body);
+    mapping::NeighborBuffer nb;
+    mapping::PlaneFitConfig pc;
+    pc.max_point_distance_m = 2.0 * c.plane_thickness_m;
+    for (std::size_t i = 0; i < reg_body.size(); ++i) {
+      if (query_map.knn(reg_body[i], 6, 2.0 * c.scan_voxel_m + 0.1, nb) < 5) continue;
+      const mapping::PlaneFit pl = mapping::fit_plane(nb, pc);
+      if (!pl.valid) continue;
+      normals_body[i] = pl.normal;
+      structure[i] = std::abs((R_level_body * pl.normal).z()) <= c.horizontal_normal_cos;
+    }
+  }
+  // Scoring points (levelled): structure points, strided to the cap (all points when the
+  // query has too little structure to score with).
+  // The same points (body frame, up to max_free_space_rays of them) are the rays of the
+  // free-space check.
+  std::vector<Vec3> score_level, rays_body, ray_normals_body;
+  {
+    std::vector<std::size_t> pool;
+    for (std::size_t i = 0; i < reg_body.size(); ++i) {
+      if (structure[i]) pool.push_back(i);
+    }
+    if (static_cast<int>(pool.size()) < c.max_score_points / 2) {
+      pool.resize(reg_body.size());
+      for (std::size_t i = 0; i < reg_body.size(); ++i) pool[i] = i;
+    }
+    double stride = std::max(1.0, static_cast<double>(pool.size()) / c.max_score_points);
+    for (double k = 0.0; k < static_cast<double>(pool.size()); k += stride) {
+      score_level.push_back(R_level_body * reg_body[pool[static_cast<std::size_t>(k)]]);
+    }
+    // Rays need the normal of their end point's surface.
+    std::vector<std::size_t> with_normal;
+    for (const std::size_t i : pool) {
+      if (!normals_body[i].isZero()) with_normal.push_back(i);
+    }
+    stride = std::max(1.0, static_cast<double>(with_normal.size()) / c.max_free_space_rays);
+    for (double k = 0.0; k < static_cast<double>(with_normal.size()); k += stride) {
+      const std::size_t i = with_normal[static_cast<std::size_t>(k)];
+      rays_body.push_back(reg_body[i]);
+      ray_normals_body.push_back(normals_body[i]);
+    }
+  }
 
-  // 2. Descriptors, 3. candidates.
+  // 2. Descriptors, 3. candidates, interleaved by rank.
+  const std::vector<Vec3> level = descriptor_cloud(points_body, R_level_body, c);
   const SphericalHarmonicDescriptor sh = spherical_harmonic_descriptor(level, c.sh);
   const ScanContext sc = make_scan_context(level, c.scan_context);
   result.sh_candidates = keyframes_->nearest_spherical_harmonic(sh, c.sh_candidates);
@@ -303,46 +453,102 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
       }
     }
   }
+  result.descriptor_ms = ms_since(t_start);
 
-  result.status = Status::kRejected;
-  result.reason = RelocalizationResult::Reason::kNotConverged;
-  double best_rejected_ratio = -1.0;
+  // 4. Per candidate: the yaw from the column shift against it, then the coarse search.
+  auto t0 = SteadyClock::now();
+  const Vec3 origin_level = R_level_body * c.lidar_origin_body;
+  struct Start {
+    int keyframe;
+    Hypothesis h;
+  };
+  std::vector<Start> starts;
   for (const int idx : order) {
     const Keyframe& kf = (*keyframes_)[static_cast<std::size_t>(idx)];
-    // 4. Yaw from the column shift against this keyframe; the keyframe's levelled heading.
     const ScanContextMatch m = scan_context_distance(sc, kf.scan_context);
     const Mat3 R_world_level_kf = kf.T_world_body.linear() * kf.R_level_body.transpose();
     Hypothesis center;
     center.p_world = kf.T_world_body.translation();
     center.yaw_rad = yaw_of(R_world_level_kf) + m.yaw_rad;
     const std::vector<Hypothesis> coarse =
-        grid_search(score_level, center, c.search_radius_m, c.search_step_m, c.search_z_m,
+        grid_search(score_level, origin_level, center, c.search_radius_m, c.search_step_m, 0.0,
                     deg_to_rad(c.search_yaw_deg), c.score_radius_m, 1, *map_);
-    std::vector<Hypothesis> fine =
-        grid_search(score_level, coarse.front(), 0.5 * c.search_step_m, 0.5 * c.search_step_m,
-                    0.5 * c.search_z_m, 0.5 * deg_to_rad(c.search_yaw_deg), 0.5 * c.score_radius_m,
-                    c.refine_hypotheses, *map_);
-    // 5.–6. Register the best hypotheses and verify.
-    for (const Hypothesis& h : fine) {
-      const Verification v = register_and_verify(reg_body, R_level_body, g_unit_body, h, *map_, c);
-      ++result.candidates_tried;
-      if (v.reason == RelocalizationResult::Reason::kNone || v.inlier_ratio > best_rejected_ratio) {
-        result.reason = v.reason;
-        result.keyframe = idx;
-        result.inliers = v.inliers;
-        result.inlier_ratio = v.inlier_ratio;
-        result.mean_abs_residual_m = v.mean_abs_residual_m;
-        result.constraint = v.constraint;
-        result.iterations = v.iterations;
-        best_rejected_ratio = v.inlier_ratio;
-      }
-      if (v.reason == RelocalizationResult::Reason::kNone) {
-        result.status = Status::kAccepted;
-        result.T_world_body = v.T_world_body;
-        return result;
-      }
+    const std::vector<Hypothesis> fine =
+        grid_search(score_level, origin_level, coarse.front(), 0.5 * c.search_step_m,
+                    0.5 * c.search_step_m, c.search_z_m, 0.5 * deg_to_rad(c.search_yaw_deg),
+                    0.5 * c.score_radius_m, 1, *map_);
+    starts.push_back({idx, fine.front()});
+  }
+  std::stable_sort(starts.begin(), starts.end(),
+                   [](const Start& a, const Start& b) { return a.h.score > b.h.score; });
+  result.search_ms = ms_since(t0);
+
+  // 5.–6. Register the best-scoring starts (those within `register_score_margin` of the best,
+  // at most `max_registrations`) and verify each.
+  t0 = SteadyClock::now();
+  struct Passed {
+    int keyframe;
+    Verification v;
+  };
+  std::vector<Passed> passed;
+  Verification best_rejected;
+  best_rejected.inlier_ratio = -1.0;
+  int best_rejected_keyframe = -1;
+  for (const Start& s : starts) {
+    if (result.candidates_tried >= c.max_registrations ||
+        s.h.score < starts.front().h.score - c.register_score_margin) {
+      break;
+    }
+    const Verification v =
+        register_and_verify(reg_body, structure, rays_body, ray_normals_body, R_level_body,
+                            g_unit_body, s.h, *map_, c);
+    ++result.candidates_tried;
+    if (v.reason == Reason::kNone) {
+      passed.push_back({s.keyframe, v});
+    } else if (v.inlier_ratio > best_rejected.inlier_ratio) {
+      best_rejected = v;
+      best_rejected_keyframe = s.keyframe;
     }
   }
+  result.registration_ms = ms_since(t0);
+
+  const auto report = [&](const Verification& v, int keyframe) {
+    result.reason = v.reason;
+    result.keyframe = keyframe;
+    result.inliers = v.inliers;
+    result.inlier_ratio = v.inlier_ratio;
+    result.structure_inlier_ratio = v.structure_inlier_ratio;
+    result.free_space_violation = v.free_space_violation;
+    result.mean_abs_residual_m = v.mean_abs_residual_m;
+    result.constraint = v.constraint;
+    result.iterations = v.iterations;
+  };
+  result.hypotheses_passed = static_cast<int>(passed.size());
+  result.status = Status::kRejected;
+  if (passed.empty()) {
+    report(best_rejected, best_rejected_keyframe);
+    result.T_world_body = best_rejected.T_world_body;
+    return result;
+  }
+  std::stable_sort(passed.begin(), passed.end(), [](const Passed& a, const Passed& b) {
+    return a.v.structure_inlier_ratio > b.v.structure_inlier_ratio;
+  });
+  const Passed& best = passed.front();
+  report(best.v, best.keyframe);
+  result.T_world_body = best.v.T_world_body;
+  for (std::size_t i = 1; i < passed.size(); ++i) {
+    const Eigen::Isometry3d& T = passed[i].v.T_world_body;
+    const bool distinct =
+        (T.translation() - best.v.T_world_body.translation()).norm() > c.distinct_m ||
+        so3::log(T.linear().transpose() * best.v.T_world_body.linear()).norm() >
+            deg_to_rad(c.distinct_deg);
+    if (distinct &&
+        best.v.structure_inlier_ratio - passed[i].v.structure_inlier_ratio < c.ambiguity_margin) {
+      result.reason = Reason::kAmbiguous;
+      return result;
+    }
+  }
+  result.status = Status::kAccepted;
   return result;
 }
 

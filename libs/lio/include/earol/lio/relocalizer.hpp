@@ -6,31 +6,37 @@
 ///
 /// Pipeline of `Relocalizer::relocalize(points_body, gravity_body)`:
 ///  1. level the query with the gravity estimate (a fresh filter's rest initialisation gives
-///     it; the yaw stays unknown);
+///     it; the yaw stays unknown); downsample it for registration and find its structure
+///     points: those on a local plane (in the query) that is not horizontal;
 ///  2. descriptors: spherical-harmonic energies (rotation-invariant) and Scan Context;
 ///  3. candidates: the `sh_candidates` nearest keyframes by the spherical-harmonic distance
 ///     and the `scan_context_candidates` nearest by Scan Context, interleaved by rank,
 ///     duplicates dropped;
 ///  4. per candidate, the yaw: Scan Context's column shift against that keyframe (for the
 ///     yaw-invariant spherical-harmonic candidates this is the yaw search), then a coarse
-///     correlative search over position offsets and yaws around it, scored by the fraction of
-///     query points with a map point within `score_radius_m`, in two levels;
-///  5. registration from the best hypotheses: the LIO's point-to-plane residuals
+///     correlative search over horizontal offsets and yaws around it, then heights, scored
+///     by the fraction of structure points with a map point within `score_radius_m`;
+///  5. registration of the best-scoring starts (at most `max_registrations`, within
+///     `register_score_margin` of the best score): the LIO's point-to-plane residuals
 ///     (linearize_point_to_plane, EAROL Eq. (9)) in its iterated update (iterated_update, with
 ///     a flat prior: Gauss–Newton on the pose);
-///  6. verification, the acceptance rule: a candidate is accepted when all of
+///  6. verification, the acceptance rule: a registered start passes when all of
 ///       - the registration converged (step below `convergence_eps` within `max_iterations`);
-///       - at least `min_inliers` points, and a fraction `min_inlier_ratio` of the
-///         registration points, lie within `inlier_distance_m` of their matched plane;
+///       - at least `min_inliers` points, a fraction `min_inlier_ratio` of the registration
+///         points and a fraction `min_structure_inlier_ratio` of the structure points lie
+///         within `inlier_distance_m` of their matched plane (the floor matches anywhere);
 ///       - the mean |residual| of the matches is at most `max_mean_residual_m`;
 ///       - the matched normals constrain every translation direction: the smallest
-///         eigenvalue of Σ w n nᵀ / Σ w is at least `min_constraint` (a corridor that leaves
-///         one axis free is refused);
+///         eigenvalue of Σ w n nᵀ / Σ w is at least `min_constraint`;
 ///       - the pose is consistent: its gravity direction agrees with the query's estimate
-///         within `max_tilt_deg`, and registration moved the best hypothesis by at most
-///         `max_correction_m` and `max_correction_deg`.
-///     Candidates are tried in order and the first accepted one is returned; when none is,
-///     the result is kRejected and says why the best-scoring candidate failed.
+///         within `max_tilt_deg`, and registration moved the start by at most
+///         `max_correction_m` and `max_correction_deg`;
+///       - free space: at most `max_free_space_violation` of the rays from the LiDAR to the
+///         structure points cross a mapped surface before their end;
+///     and the best passing pose (highest structure inlier ratio) is accepted when it is
+///     unique: every other passing pose farther than `distinct_m` or `distinct_deg` has a
+///     structure inlier ratio lower by at least `ambiguity_margin`; otherwise the query is
+///     refused as ambiguous (a symmetric place is refused rather than guessed).
 /// `earol bench reloc` measures the false accepts of this rule (accepted but wrong).
 
 #include <Eigen/Geometry>
@@ -48,24 +54,33 @@ struct RelocalizerConfig {
   SphericalHarmonicConfig sh;
   ScanContextConfig scan_context;
   double min_range_m = 0.5;  ///< nearer points are the airframe: left out everywhere [m]
-  int sh_candidates = 3;            ///< keyframes taken from the spherical-harmonic search
-  int scan_context_candidates = 3;  ///< keyframes taken from the Scan Context search
+  /// The LiDAR's origin in the body frame [m]: with a map that keeps view directions
+  /// (mapping::VoxelMapConfig::view_directions), matching and scoring use only map points
+  /// seen from the same side as the query's, so that the two faces of a thin wall stay apart.
+  Vec3 lidar_origin_body = Vec3::Zero();
+  int sh_candidates = 4;            ///< keyframes taken from the spherical-harmonic search
+  int scan_context_candidates = 6;  ///< keyframes taken from the Scan Context search
   int ring_key_candidates = 25;     ///< Scan Context's ring-key preselection
 
+  double descriptor_voxel_m = 0.1;    ///< downsampling before the descriptors (0 = none) [m]
   double scan_voxel_m = 0.25;         ///< downsampling of the query for registration [m]
-  int max_registration_points = 1500; ///< at most this many registration points (uniform stride)
-  int max_score_points = 150;         ///< points scored per coarse hypothesis
+  int max_registration_points = 1000; ///< at most this many registration points (uniform stride)
+  int max_score_points = 100;         ///< points scored per coarse hypothesis
+  /// A query point whose local plane (in the query) has |n_z| above this lies on a
+  /// horizontal surface; the others are the structure that scoring and uniqueness use.
+  double horizontal_normal_cos = 0.9;
 
-  /// Coarse search around the candidate keyframe (level 1; level 2 halves every step
-  /// around the best of level 1).
+  /// Coarse search around the candidate keyframe, scored on structure points. Level 1:
+  /// horizontal offsets and yaws; level 2 around its best: half the steps, and heights.
   double search_radius_m = 1.0;   ///< horizontal offsets within ±this [m]
   double search_step_m = 0.5;     ///< horizontal step [m]
-  double search_z_m = 0.3;        ///< vertical offsets −this, 0, +this [m]
+  double search_z_m = 0.15;       ///< level 2 vertical offsets −this, 0, +this [m]
   double search_yaw_deg = 4.0;    ///< yaw offsets −this, 0, +this around the descriptor's [deg]
   double score_radius_m = 0.35;   ///< a point scores when a map point is this near (level 2: half) [m]
-  int refine_hypotheses = 2;      ///< best coarse hypotheses registered per candidate
+  int max_registrations = 6;      ///< candidates registered, best coarse score first
+  double register_score_margin = 0.25;  ///< only those within this score of the best
 
-  int max_iterations = 30;          ///< registration iterations
+  int max_iterations = 20;          ///< registration iterations
   double convergence_eps = 1e-3;    ///< converged when every pose step entry is below this [m, rad]
   int num_neighbors = 5;            ///< plane fit neighbours (as the LIO)
   double max_neighbor_dist_m = 1.0; ///< farthest neighbour [m]
@@ -76,11 +91,23 @@ struct RelocalizerConfig {
   double inlier_distance_m = 0.1;    ///< [m]
   int min_inliers = 300;
   double min_inlier_ratio = 0.5;
+  double min_structure_inlier_ratio = 0.5;  ///< of the structure points (not floor)
   double max_mean_residual_m = 0.05; ///< [m]
-  double min_constraint = 0.03;
+  double min_constraint = 0.01;
   double max_tilt_deg = 3.0;         ///< [deg]
   double max_correction_m = 0.6;     ///< [m]
   double max_correction_deg = 8.0;   ///< [deg]
+  /// Free space: rays from the LiDAR to structure points must not cross mapped surfaces.
+  int max_free_space_rays = 150;
+  double free_space_step_m = 0.08;        ///< march step along a ray [m]
+  double free_space_radius_m = 0.08;      ///< a map point this near the ray blocks it [m]
+  double free_space_end_margin_m = 0.5;   ///< at least the ray's last this is not checked [m]
+  double max_free_space_violation = 0.1;  ///< largest fraction of blocked rays
+  /// Uniqueness: when hypotheses farther apart than distinct_m or distinct_deg both pass,
+  /// the best is accepted only if its inlier ratio beats every other by this much.
+  double ambiguity_margin = 0.08;
+  double distinct_m = 1.0;    ///< [m]
+  double distinct_deg = 10.0; ///< [deg]
 
   /// Throws earol::Error naming the offending field.
   void validate() const;
@@ -103,17 +130,26 @@ struct RelocalizationResult {
     kUnconstrained,
     kInconsistentTilt,
     kLargeCorrection,
+    kFreeSpaceViolated,
+    kAmbiguous,
   };
   Status status = Status::kNoKeyframes;
   Reason reason = Reason::kNone;
-  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();  ///< when accepted
+  /// The pose when accepted; otherwise that of the best hypothesis, for diagnosis only.
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
   int keyframe = -1;          ///< the candidate keyframe accepted (or best rejected)
   int candidates_tried = 0;   ///< registrations run
   int inliers = 0;
   double inlier_ratio = 0.0;
+  double structure_inlier_ratio = 0.0;  ///< inliers among the structure points
+  double free_space_violation = 0.0;    ///< fraction of rays crossing mapped surfaces
   double mean_abs_residual_m = 0.0;
   double constraint = 0.0;    ///< smallest eigenvalue of Σ w n nᵀ / Σ w
   int iterations = 0;
+  int hypotheses_passed = 0;  ///< registrations that passed every check but uniqueness
+  double descriptor_ms = 0.0;  ///< wall time of levelling, descriptors and search [ms]
+  double search_ms = 0.0;      ///< of the coarse correlative searches [ms]
+  double registration_ms = 0.0;  ///< of the registrations and checks [ms]
   /// The descriptor searches, nearest first (for recall figures).
   std::vector<KeyframeCandidate> sh_candidates;
   std::vector<KeyframeCandidate> scan_context_candidates;
