@@ -133,6 +133,7 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   const double t_fly0 = pcfg.takeoff_s, t_fly1 = std::max(pcfg.takeoff_s, t_end - pcfg.landing_s);
   std::vector<double> ms, err_m, err_deg, descriptor_ms, search_ms, registration_ms;
   int success = 0, false_accept = 0, refused = 0, recall_sh = 0, recall_sc = 0;
+  int recall_any_sh = 0, recall_any_sc = 0;
   nlohmann::json reasons = nlohmann::json::object();
   nlohmann::json per_restart = nlohmann::json::array();
   for (int i = 0; i < o.restarts; ++i) {
@@ -172,12 +173,28 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
     };
     recall_sh += near_truth(res.sh_candidates);
     recall_sc += near_truth(res.scan_context_candidates);
+    // The rank of the first candidate near the truth (−1: none among those searched).
+    const auto rank_near = [&](const std::vector<lio::KeyframeCandidate>& c) {
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        if ((db[static_cast<std::size_t>(c[k].index)].T_world_body.translation() - T_true.translation())
+                .norm() <= kRecallRadiusM) {
+          return static_cast<int>(k);
+        }
+      }
+      return -1;
+    };
+    const int rank_sh = rank_near(res.sh_candidates), rank_sc = rank_near(res.scan_context_candidates);
+    recall_any_sh += rank_sh >= 0;
+    recall_any_sc += rank_sc >= 0;
     nlohmann::json rj;
     rj["accepted"] = res.accepted();
     rj["ms"] = ms.back();
     rj["keyframe"] = res.keyframe;
+    rj["rank_near_truth_sh"] = rank_sh;
+    rj["rank_near_truth_scancontext"] = rank_sc;
     rj["inlier_ratio"] = res.inlier_ratio;
     rj["structure_inlier_ratio"] = res.structure_inlier_ratio;
+    rj["structure_inliers"] = res.structure_inliers;
     rj["free_space_violation"] = res.free_space_violation;
     rj["candidates_tried"] = res.candidates_tried;
     rj["hypotheses_passed"] = res.hypotheses_passed;
@@ -231,6 +248,10 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   j["reloc_ms_max"] = ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end());
   j["descriptor_recall_at1_pct_sh"] = 100.0 * recall_sh / n;
   j["descriptor_recall_at1_pct_scancontext"] = 100.0 * recall_sc / n;
+  j["descriptor_recall_at_candidates_pct_sh"] = 100.0 * recall_any_sh / n;
+  j["descriptor_recall_at_candidates_pct_scancontext"] = 100.0 * recall_any_sc / n;
+  j["sh_candidates"] = cfg.sh_candidates;
+  j["scan_context_candidates"] = cfg.scan_context_candidates;
   j["refusal_reasons"] = reasons;
   j["success_rule"] = "accepted within 0.2 m and 2 deg of the true pose";
   j["recall_rule"] = "nearest keyframe by the descriptor within 2 m of the true position";

@@ -122,7 +122,9 @@ TEST(Relocalizer, FindsARestartWithUnknownYawAndRefusesAnotherSite) {
   const std::vector<Vec3> query = render(outdoor.world, T_true, 500.0, 9);
   const Vec3 g_body = T_true.linear().transpose() * Vec3(0, 0, -9.81);
   const RelocalizationResult r = reloc.relocalize(query, g_body);
-  ASSERT_TRUE(r.accepted()) << "rejected: " << to_string(r.reason) << ", inlier ratio " << r.inlier_ratio;
+  ASSERT_TRUE(r.accepted()) << "rejected: " << to_string(r.reason) << ", inlier ratio " << r.inlier_ratio
+                          << ", structure inliers " << r.structure_inliers << " ("
+                          << r.structure_inlier_ratio << ")";
   EXPECT_LT((r.T_world_body.translation() - T_true.translation()).norm(), 0.1);
   EXPECT_LT(rad_to_deg(so3::log(r.T_world_body.linear().transpose() * T_true.linear()).norm()), 1.0);
   EXPECT_GE(r.inlier_ratio, cfg.min_inlier_ratio);

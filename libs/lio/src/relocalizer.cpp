@@ -83,6 +83,7 @@ struct Verification {
   int inliers = 0;
   double inlier_ratio = 0.0;
   double structure_inlier_ratio = 0.0;
+  int structure_inliers = 0;
   double free_space_violation = 0.0;
   double mean_abs_residual_m = 0.0;
   double constraint = 0.0;
@@ -176,6 +177,7 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
     ++v.inliers;
     structure_inliers += structure[i];
   }
+  v.structure_inliers = structure_inliers;
   v.inlier_ratio = static_cast<double>(v.inliers) / std::max<std::size_t>(points_body.size(), 1);
   v.structure_inlier_ratio = static_cast<double>(structure_inliers) / std::max(structure_points, 1);
   v.mean_abs_residual_m = st.mean_abs_residual_m;
@@ -187,6 +189,7 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
                        .minCoeff();
   }
   if (v.inliers < c.min_inliers || v.inlier_ratio < c.min_inlier_ratio ||
+      structure_inliers < c.min_structure_inliers ||
       v.structure_inlier_ratio < c.min_structure_inlier_ratio) {
     v.reason = Reason::kTooFewInliers;
     return v;
@@ -274,6 +277,7 @@ void RelocalizerConfig::validate() const {
               "reloc.horizontal_normal_cos must be in (0, 1), got " << horizontal_normal_cos);
   EAROL_CHECK(min_structure_inlier_ratio >= 0.0 && min_structure_inlier_ratio <= 1.0,
               "reloc.min_structure_inlier_ratio must be in [0, 1], got " << min_structure_inlier_ratio);
+  EAROL_CHECK(min_structure_inliers >= 0, "reloc.min_structure_inliers must be >= 0, got " << min_structure_inliers);
   EAROL_CHECK(max_free_space_rays >= 1, "reloc.max_free_space_rays must be >= 1, got " << max_free_space_rays);
   EAROL_CHECK(positive(free_space_step_m), "reloc.free_space_step_m must be positive, got " << free_space_step_m);
   EAROL_CHECK(positive(free_space_radius_m), "reloc.free_space_radius_m must be positive, got " << free_space_radius_m);
@@ -321,8 +325,33 @@ std::vector<Vec3> descriptor_cloud(const std::vector<Vec3>& points_body, const M
   for (const Vec3& p : points_body) {
     if (p.allFinite() && p.norm() >= c.min_range_m) level.push_back(R_level_body * p);
   }
-  if (c.descriptor_voxel_m <= 0.0) return level;
-  return mapping::voxel_downsample(level, c.descriptor_voxel_m);
+  if (c.descriptor_voxel_m > 0.0) level = mapping::voxel_downsample(level, c.descriptor_voxel_m);
+  return level;
+}
+
+// The points of `level` (levelled) not on a horizontal local plane: the ground, which looks
+// the same everywhere, removed (points without a plane are kept).
+std::vector<Vec3> without_horizontal(const std::vector<Vec3>& level, const RelocalizerConfig& c) {
+  mapping::VoxelMapConfig qc;
+  qc.voxel_size_m = 1.0;
+  qc.max_points_per_voxel = 200;
+  qc.min_point_spacing_m = 0.0;
+  mapping::VoxelHashMap m(qc);
+  m.insert(level);
+  mapping::NeighborBuffer nb;
+  mapping::PlaneFitConfig pc;
+  pc.max_point_distance_m = 2.0 * c.plane_thickness_m;
+  const double radius = std::max(0.3, 3.0 * c.descriptor_voxel_m);
+  std::vector<Vec3> out;
+  out.reserve(level.size());
+  for (const Vec3& p : level) {
+    if (m.knn(p, 6, radius, nb) >= 5) {
+      const mapping::PlaneFit pl = mapping::fit_plane(nb, pc);
+      if (pl.valid && std::abs(pl.normal.z()) > c.horizontal_normal_cos) continue;
+    }
+    out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace
@@ -336,7 +365,8 @@ Keyframe make_keyframe(const std::vector<Vec3>& points_body, const Eigen::Isomet
   const Mat3 R_world_body = T_world_body.linear();
   kf.R_level_body = level_from_gravity(R_world_body.transpose() * Vec3(0.0, 0.0, -1.0));
   const std::vector<Vec3> level = descriptor_cloud(points_body, kf.R_level_body, config);
-  kf.sh = spherical_harmonic_descriptor(level, config.sh);
+  kf.sh = spherical_harmonic_descriptor(
+      config.sh_without_ground ? without_horizontal(level, config) : level, config.sh);
   kf.scan_context = make_scan_context(level, config.scan_context);
   return kf;
 }
@@ -438,7 +468,8 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
 
   // 2. Descriptors, 3. candidates, interleaved by rank.
   const std::vector<Vec3> level = descriptor_cloud(points_body, R_level_body, c);
-  const SphericalHarmonicDescriptor sh = spherical_harmonic_descriptor(level, c.sh);
+  const SphericalHarmonicDescriptor sh = spherical_harmonic_descriptor(
+      c.sh_without_ground ? without_horizontal(level, c) : level, c.sh);
   const ScanContext sc = make_scan_context(level, c.scan_context);
   result.sh_candidates = keyframes_->nearest_spherical_harmonic(sh, c.sh_candidates);
   result.scan_context_candidates =
@@ -460,24 +491,37 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
   const Vec3 origin_level = R_level_body * c.lidar_origin_body;
   struct Start {
     int keyframe;
-    Hypothesis h;
+    Hypothesis center;  ///< from the descriptor
+    Hypothesis h;       ///< after the coarse search
   };
   std::vector<Start> starts;
   for (const int idx : order) {
     const Keyframe& kf = (*keyframes_)[static_cast<std::size_t>(idx)];
     const ScanContextMatch m = scan_context_distance(sc, kf.scan_context);
     const Mat3 R_world_level_kf = kf.T_world_body.linear() * kf.R_level_body.transpose();
-    Hypothesis center;
-    center.p_world = kf.T_world_body.translation();
-    center.yaw_rad = yaw_of(R_world_level_kf) + m.yaw_rad;
-    const std::vector<Hypothesis> coarse =
-        grid_search(score_level, origin_level, center, c.search_radius_m, c.search_step_m, 0.0,
-                    deg_to_rad(c.search_yaw_deg), c.score_radius_m, 1, *map_);
-    const std::vector<Hypothesis> fine =
-        grid_search(score_level, origin_level, coarse.front(), 0.5 * c.search_step_m,
-                    0.5 * c.search_step_m, c.search_z_m, 0.5 * deg_to_rad(c.search_yaw_deg),
-                    0.5 * c.score_radius_m, 1, *map_);
-    starts.push_back({idx, fine.front()});
+    // The column shift's yaw and, with `search_flipped_yaw`, the opposite heading (a corridor
+    // seen from either end gives nearly the same context at both shifts).
+    for (int flip = 0; flip <= (c.search_flipped_yaw ? 1 : 0); ++flip) {
+      Hypothesis center;
+      center.p_world = kf.T_world_body.translation();
+      center.yaw_rad = so3::wrap_angle(yaw_of(R_world_level_kf) + m.yaw_rad + flip * kPi);
+      // A neighbour of a keyframe already searched, with nearly the same yaw, starts in the
+      // same basin: skip it and spend the time on other places.
+      const bool searched = std::any_of(starts.begin(), starts.end(), [&](const Start& st) {
+        return (st.center.p_world - center.p_world).head<2>().norm() < c.search_radius_m &&
+               std::abs(so3::wrap_angle(st.center.yaw_rad - center.yaw_rad)) <
+                   deg_to_rad(3.0 * c.search_yaw_deg);
+      });
+      if (searched) continue;
+      const std::vector<Hypothesis> coarse =
+          grid_search(score_level, origin_level, center, c.search_radius_m, c.search_step_m, 0.0,
+                      deg_to_rad(c.search_yaw_deg), c.score_radius_m, 1, *map_);
+      const std::vector<Hypothesis> fine =
+          grid_search(score_level, origin_level, coarse.front(), 0.5 * c.search_step_m,
+                      0.5 * c.search_step_m, c.search_z_m, 0.5 * deg_to_rad(c.search_yaw_deg),
+                      0.5 * c.score_radius_m, 1, *map_);
+      starts.push_back({idx, center, fine.front()});
+    }
   }
   std::stable_sort(starts.begin(), starts.end(),
                    [](const Start& a, const Start& b) { return a.h.score > b.h.score; });
@@ -518,6 +562,7 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
     result.inliers = v.inliers;
     result.inlier_ratio = v.inlier_ratio;
     result.structure_inlier_ratio = v.structure_inlier_ratio;
+    result.structure_inliers = v.structure_inliers;
     result.free_space_violation = v.free_space_violation;
     result.mean_abs_residual_m = v.mean_abs_residual_m;
     result.constraint = v.constraint;

@@ -13,7 +13,9 @@
 ///     and the `scan_context_candidates` nearest by Scan Context, interleaved by rank,
 ///     duplicates dropped;
 ///  4. per candidate, the yaw: Scan Context's column shift against that keyframe (for the
-///     yaw-invariant spherical-harmonic candidates this is the yaw search), then a coarse
+///     yaw-invariant spherical-harmonic candidates this is the yaw search; optionally also the
+///     opposite heading, `search_flipped_yaw`, off: in the maze it cost time and gained
+///     nothing), then a coarse
 ///     correlative search over horizontal offsets and yaws around it, then heights, scored
 ///     by the fraction of structure points with a map point within `score_radius_m`;
 ///  5. registration of the best-scoring starts (at most `max_registrations`, within
@@ -23,8 +25,9 @@
 ///  6. verification, the acceptance rule: a registered start passes when all of
 ///       - the registration converged (step below `convergence_eps` within `max_iterations`);
 ///       - at least `min_inliers` points, a fraction `min_inlier_ratio` of the registration
-///         points and a fraction `min_structure_inlier_ratio` of the structure points lie
-///         within `inlier_distance_m` of their matched plane (the floor matches anywhere);
+///         points, and `min_structure_inliers` and a fraction `min_structure_inlier_ratio` of
+///         the structure points lie within `inlier_distance_m` of their matched plane (the
+///         floor matches anywhere);
 ///       - the mean |residual| of the matches is at most `max_mean_residual_m`;
 ///       - the matched normals constrain every translation direction: the smallest
 ///         eigenvalue of Σ w n nᵀ / Σ w is at least `min_constraint`;
@@ -59,10 +62,13 @@ struct RelocalizerConfig {
   /// seen from the same side as the query's, so that the two faces of a thin wall stay apart.
   Vec3 lidar_origin_body = Vec3::Zero();
   int sh_candidates = 4;            ///< keyframes taken from the spherical-harmonic search
-  int scan_context_candidates = 6;  ///< keyframes taken from the Scan Context search
+  int scan_context_candidates = 10; ///< keyframes taken from the Scan Context search
   int ring_key_candidates = 25;     ///< Scan Context's ring-key preselection
 
   double descriptor_voxel_m = 0.1;    ///< downsampling before the descriptors (0 = none) [m]
+  /// The spherical-harmonic descriptor leaves out points on horizontal local planes (the
+  /// ground looks the same at every place and would dominate the energies).
+  bool sh_without_ground = true;
   double scan_voxel_m = 0.25;         ///< downsampling of the query for registration [m]
   int max_registration_points = 1000; ///< at most this many registration points (uniform stride)
   int max_score_points = 100;         ///< points scored per coarse hypothesis
@@ -77,6 +83,7 @@ struct RelocalizerConfig {
   double search_z_m = 0.15;       ///< level 2 vertical offsets −this, 0, +this [m]
   double search_yaw_deg = 4.0;    ///< yaw offsets −this, 0, +this around the descriptor's [deg]
   double score_radius_m = 0.35;   ///< a point scores when a map point is this near (level 2: half) [m]
+  bool search_flipped_yaw = false; ///< also search the heading opposite the column shift's
   int max_registrations = 6;      ///< candidates registered, best coarse score first
   double register_score_margin = 0.25;  ///< only those within this score of the best
 
@@ -92,8 +99,10 @@ struct RelocalizerConfig {
   int min_inliers = 300;
   double min_inlier_ratio = 0.5;
   double min_structure_inlier_ratio = 0.5;  ///< of the structure points (not floor)
+  int min_structure_inliers = 0;  ///< structure inliers needed (0: off; outdoor queries of the
+                                  ///< tilted MID360 hold only 1-15, seen from the ground)
   double max_mean_residual_m = 0.05; ///< [m]
-  double min_constraint = 0.01;
+  double min_constraint = 0.02;
   double max_tilt_deg = 3.0;         ///< [deg]
   double max_correction_m = 0.6;     ///< [m]
   double max_correction_deg = 8.0;   ///< [deg]
@@ -102,7 +111,7 @@ struct RelocalizerConfig {
   double free_space_step_m = 0.08;        ///< march step along a ray [m]
   double free_space_radius_m = 0.08;      ///< a map point this near the ray blocks it [m]
   double free_space_end_margin_m = 0.5;   ///< at least the ray's last this is not checked [m]
-  double max_free_space_violation = 0.1;  ///< largest fraction of blocked rays
+  double max_free_space_violation = 0.15; ///< largest fraction of blocked rays
   /// Uniqueness: when hypotheses farther apart than distinct_m or distinct_deg both pass,
   /// the best is accepted only if its inlier ratio beats every other by this much.
   double ambiguity_margin = 0.08;
@@ -142,6 +151,7 @@ struct RelocalizationResult {
   int inliers = 0;
   double inlier_ratio = 0.0;
   double structure_inlier_ratio = 0.0;  ///< inliers among the structure points
+  int structure_inliers = 0;
   double free_space_violation = 0.0;    ///< fraction of rays crossing mapped surfaces
   double mean_abs_residual_m = 0.0;
   double constraint = 0.0;    ///< smallest eigenvalue of Σ w n nᵀ / Σ w
