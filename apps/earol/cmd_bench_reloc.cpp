@@ -15,10 +15,11 @@
 // restart outside that is a false accept. Descriptor recall@1 counts the restarts whose
 // nearest keyframe by the descriptor lies within 2 m of the true position, for the
 // spherical-harmonic descriptor and for Scan Context, on the same restarts. Timing is the wall
-// clock of relocalize() on one thread, on whatever machine runs it.
+// clock and the thread CPU time of relocalize() on one thread, on whatever machine runs it.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -52,6 +53,14 @@ struct RelocOptions {
   double offset_m = 0.5;
   std::string json_path;
 };
+
+// CPU time of this thread [ms]: unlike the wall clock, not inflated by other jobs on a
+// shared machine.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 constexpr double kSuccessM = 0.2;
 constexpr double kSuccessDeg = 2.0;
@@ -131,7 +140,7 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::normal_distribution<double> tilt(0.0, deg_to_rad(2.0));
   const double t_fly0 = pcfg.takeoff_s, t_fly1 = std::max(pcfg.takeoff_s, t_end - pcfg.landing_s);
-  std::vector<double> ms, err_m, err_deg, descriptor_ms, search_ms, registration_ms;
+  std::vector<double> ms, cpu_ms, err_m, err_deg, descriptor_ms, search_ms, registration_ms;
   int success = 0, false_accept = 0, refused = 0, recall_sh = 0, recall_sc = 0;
   int recall_any_sh = 0, recall_any_sc = 0;
   nlohmann::json reasons = nlohmann::json::object();
@@ -160,7 +169,9 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
         so3::exp(deg_to_rad(0.3) * Eigen::Vector3d(std::cos(axis), std::sin(axis), 0.0)) * g_true_body;
 
     const auto t0 = Clock::now();
+    const double cpu0 = thread_cpu_ms();
     const lio::RelocalizationResult res = reloc.relocalize(cloud, g_body);
+    cpu_ms.push_back(thread_cpu_ms() - cpu0);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     descriptor_ms.push_back(res.descriptor_ms);
     search_ms.push_back(res.search_ms);
@@ -242,6 +253,7 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   j["reloc_error_m_median"] = median(err_m);
   j["reloc_error_deg_median"] = median(err_deg);
   j["reloc_ms_median"] = median(ms);
+  j["reloc_cpu_ms_median"] = median(cpu_ms);
   j["reloc_descriptor_ms_median"] = median(descriptor_ms);
   j["reloc_search_ms_median"] = median(search_ms);
   j["reloc_registration_ms_median"] = median(registration_ms);
@@ -255,7 +267,8 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   j["refusal_reasons"] = reasons;
   j["success_rule"] = "accepted within 0.2 m and 2 deg of the true pose";
   j["recall_rule"] = "nearest keyframe by the descriptor within 2 m of the true position";
-  j["timing"] = "wall clock of Relocalizer::relocalize on one thread";
+  j["timing"] = "wall clock (reloc_ms_*) and thread CPU time (reloc_cpu_ms_median) of "
+                "Relocalizer::relocalize on one thread";
   j["per_restart"] = per_restart;
   return j;
 }
