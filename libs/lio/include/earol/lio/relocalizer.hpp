@@ -100,7 +100,7 @@ struct RelocalizerConfig {
   double min_inlier_ratio = 0.5;
   double min_structure_inlier_ratio = 0.5;  ///< of the structure points (not floor)
   int min_structure_inliers = 0;  ///< structure inliers needed (0: off; outdoor queries of the
-                                  ///< tilted MID360 hold only 1-15, seen from the ground)
+                                  ///< tilted MID360 hold only 1-31, seen from the ground)
   double max_mean_residual_m = 0.05; ///< [m]
   double min_constraint = 0.02;
   double max_tilt_deg = 3.0;         ///< [deg]
