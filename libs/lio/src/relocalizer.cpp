@@ -277,6 +277,8 @@ void RelocalizerConfig::validate() const {
               "reloc.horizontal_normal_cos must be in (0, 1), got " << horizontal_normal_cos);
   EAROL_CHECK(min_structure_inlier_ratio >= 0.0 && min_structure_inlier_ratio <= 1.0,
               "reloc.min_structure_inlier_ratio must be in [0, 1], got " << min_structure_inlier_ratio);
+  EAROL_CHECK(std::isfinite(descriptor_agreement_m) && descriptor_agreement_m >= 0.0,
+              "reloc.descriptor_agreement_m must be >= 0, got " << descriptor_agreement_m);
   EAROL_CHECK(min_structure_inliers >= 0, "reloc.min_structure_inliers must be >= 0, got " << min_structure_inliers);
   EAROL_CHECK(max_free_space_rays >= 1, "reloc.max_free_space_rays must be >= 1, got " << max_free_space_rays);
   EAROL_CHECK(positive(free_space_step_m), "reloc.free_space_step_m must be positive, got " << free_space_step_m);
@@ -302,6 +304,7 @@ const char* to_string(RelocalizationResult::Reason reason) {
     case R::kLargeCorrection: return "large_correction";
     case R::kFreeSpaceViolated: return "free_space_violated";
     case R::kAmbiguous: return "ambiguous";
+    case R::kDisagreesWithDescriptors: return "disagrees_with_descriptors";
   }
   return "unknown";
 }
@@ -590,6 +593,22 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
     if (distinct &&
         best.v.structure_inlier_ratio - passed[i].v.structure_inlier_ratio < c.ambiguity_margin) {
       result.reason = Reason::kAmbiguous;
+      return result;
+    }
+  }
+  if (c.descriptor_agreement_m > 0.0) {
+    // The verified pose must lie near the first choice of one of the descriptors: a pose
+    // that only a lower-ranked candidate leads to, far from both first choices, is more
+    // often a look-alike place than the right one.
+    bool agrees = false;
+    for (const auto* list : {&result.scan_context_candidates, &result.sh_candidates}) {
+      if (list->empty()) continue;
+      const Keyframe& top = (*keyframes_)[static_cast<std::size_t>(list->front().index)];
+      agrees = agrees || (top.T_world_body.translation() - best.v.T_world_body.translation()).norm() <=
+                             c.descriptor_agreement_m;
+    }
+    if (!agrees) {
+      result.reason = Reason::kDisagreesWithDescriptors;
       return result;
     }
   }

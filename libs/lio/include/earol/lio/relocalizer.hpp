@@ -39,7 +39,9 @@
 ///     and the best passing pose (highest structure inlier ratio) is accepted when it is
 ///     unique: every other passing pose farther than `distinct_m` or `distinct_deg` has a
 ///     structure inlier ratio lower by at least `ambiguity_margin`; otherwise the query is
-///     refused as ambiguous (a symmetric place is refused rather than guessed).
+///     refused as ambiguous (a symmetric place is refused rather than guessed); and it must
+///     agree with place recognition: lie within `descriptor_agreement_m` of the first-ranked
+///     keyframe of either descriptor.
 /// `earol bench reloc` measures the false accepts of this rule (accepted but wrong).
 
 #include <Eigen/Geometry>
@@ -117,6 +119,9 @@ struct RelocalizerConfig {
   double ambiguity_margin = 0.08;
   double distinct_m = 1.0;    ///< [m]
   double distinct_deg = 10.0; ///< [deg]
+  /// Agreement: the accepted pose lies within this of the first-ranked keyframe of Scan
+  /// Context or of the spherical harmonics (0 = off) [m].
+  double descriptor_agreement_m = 2.0;
 
   /// Throws earol::Error naming the offending field.
   void validate() const;
@@ -141,6 +146,7 @@ struct RelocalizationResult {
     kLargeCorrection,
     kFreeSpaceViolated,
     kAmbiguous,
+    kDisagreesWithDescriptors,
   };
   Status status = Status::kNoKeyframes;
   Reason reason = Reason::kNone;
