@@ -19,8 +19,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <string>
@@ -74,8 +74,9 @@ std::vector<Eigen::Vector3d> render_cloud(const sim::World& world, const sim::Mi
   const Eigen::Isometry3d T_world_lidar = T_world_body * T_body_lidar;
   std::vector<Eigen::Vector3d> out;
   for (int f = 0; f < frames; ++f) {
-    const LidarScan scan = sensor.scan(world, [&](double) { return T_world_lidar; },
-                                       t0_s + f * sensor.frame_duration_s(), crop_above_m);
+    const LidarScan scan = sensor.scan(
+        world, [&](double) { return T_world_lidar; }, t0_s + f * sensor.frame_duration_s(),
+        crop_above_m);
     for (const LidarPoint& p : scan.points) out.push_back(T_body_lidar * p.position());
   }
   return out;
@@ -129,10 +130,11 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
       views_world.push_back((origin_world - cloud_world.back()).normalized());
     }
     map.insert(cloud_world, views_world);
-    progress.update(0.5 * t / t_end, o.world + ": mapping, " + std::to_string(db.size()) + " keyframes");
+    progress.update(0.5 * t / t_end,
+                    o.world + ": mapping, " + std::to_string(db.size()) + " keyframes");
   }
   EAROL_CHECK(db.size() >= 2, "bench reloc: the mapping run of " << o.world << " took " << db.size()
-                                                                  << " keyframes");
+                                                                 << " keyframes");
 
   // 2. Restarts.
   const lio::Relocalizer reloc(cfg, db, map);
@@ -152,7 +154,8 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
       const double t = t_fly0 + uni(rng) * (t_fly1 - t_fly0);
       const double r = o.offset_m * std::sqrt(uni(rng)), a = 2.0 * kPi * uni(rng);
       Eigen::Vector3d p = path.evaluate(t).p_world;
-      if (attempt < 200) p += Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.4 * (uni(rng) - 0.5));
+      if (attempt < 200)
+        p += Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.4 * (uni(rng) - 0.5));
       if (attempt >= 200 || world.distance(p) > 0.4) {
         T_true.translation() = p;
         break;
@@ -160,13 +163,14 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
     }
     const double roll = std::clamp(tilt(rng), -0.1, 0.1), pitch = std::clamp(tilt(rng), -0.1, 0.1);
     T_true.linear() = so3::from_roll_pitch_yaw(roll, pitch, kPi * (2.0 * uni(rng) - 1.0));
-    const std::vector<Eigen::Vector3d> cloud = render_cloud(
-        world, sensor, T_body_lidar, T_true, 10000.0 + 10.0 * i, o.frames, crop);
+    const std::vector<Eigen::Vector3d> cloud =
+        render_cloud(world, sensor, T_body_lidar, T_true, 10000.0 + 10.0 * i, o.frames, crop);
     // The fresh filter's gravity: the true one tilted by 0.3° about a random horizontal axis.
     const Eigen::Vector3d g_true_body = T_true.linear().transpose() * Eigen::Vector3d(0, 0, -1);
     const double axis = 2.0 * kPi * uni(rng);
     const Eigen::Vector3d g_body =
-        so3::exp(deg_to_rad(0.3) * Eigen::Vector3d(std::cos(axis), std::sin(axis), 0.0)) * g_true_body;
+        so3::exp(deg_to_rad(0.3) * Eigen::Vector3d(std::cos(axis), std::sin(axis), 0.0)) *
+        g_true_body;
 
     const auto t0 = Clock::now();
     const double cpu0 = thread_cpu_ms();
@@ -179,7 +183,8 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
 
     const auto near_truth = [&](const std::vector<lio::KeyframeCandidate>& c) {
       return !c.empty() &&
-             (db[static_cast<std::size_t>(c.front().index)].T_world_body.translation() - T_true.translation())
+             (db[static_cast<std::size_t>(c.front().index)].T_world_body.translation() -
+              T_true.translation())
                      .norm() <= kRecallRadiusM;
     };
     recall_sh += near_truth(res.sh_candidates);
@@ -187,14 +192,16 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
     // The rank of the first candidate near the truth (−1: none among those searched).
     const auto rank_near = [&](const std::vector<lio::KeyframeCandidate>& c) {
       for (std::size_t k = 0; k < c.size(); ++k) {
-        if ((db[static_cast<std::size_t>(c[k].index)].T_world_body.translation() - T_true.translation())
+        if ((db[static_cast<std::size_t>(c[k].index)].T_world_body.translation() -
+             T_true.translation())
                 .norm() <= kRecallRadiusM) {
           return static_cast<int>(k);
         }
       }
       return -1;
     };
-    const int rank_sh = rank_near(res.sh_candidates), rank_sc = rank_near(res.scan_context_candidates);
+    const int rank_sh = rank_near(res.sh_candidates),
+              rank_sc = rank_near(res.scan_context_candidates);
     recall_any_sh += rank_sh >= 0;
     recall_any_sc += rank_sc >= 0;
     nlohmann::json rj;
@@ -267,8 +274,9 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   j["refusal_reasons"] = reasons;
   j["success_rule"] = "accepted within 0.2 m and 2 deg of the true pose";
   j["recall_rule"] = "nearest keyframe by the descriptor within 2 m of the true position";
-  j["timing"] = "wall clock (reloc_ms_*) and thread CPU time (reloc_cpu_ms_median) of "
-                "Relocalizer::relocalize on one thread";
+  j["timing"] =
+      "wall clock (reloc_ms_*) and thread CPU time (reloc_cpu_ms_median) of "
+      "Relocalizer::relocalize on one thread";
   j["per_restart"] = per_restart;
   return j;
 }
@@ -283,14 +291,16 @@ void add_bench_reloc_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--world", o->world, "built-in world: maze or outdoor")
       ->check(CLI::IsMember({"maze", "outdoor"}));
   cmd->add_option("--seed", o->seed, "seed of the path, the sensor and the restart poses");
-  cmd->add_option("--restarts", o->restarts, "restarts from random poses")->check(CLI::Range(1, 100000));
+  cmd->add_option("--restarts", o->restarts, "restarts from random poses")
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("--frames", o->frames, "MID360 frames per keyframe and per restart cloud")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--keyframe-m", o->keyframe_m, "keyframe spacing along the path [m]")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--keyframe-deg", o->keyframe_deg, "keyframe spacing in heading [deg]")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--offset-m", o->offset_m, "largest horizontal offset of a restart from the path [m]")
+  cmd->add_option("--offset-m", o->offset_m,
+                  "largest horizontal offset of a restart from the path [m]")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--json", o->json_path, "write the results to this JSON file")->required();
   cmd->callback([&runner, o] {
@@ -298,7 +308,8 @@ void add_bench_reloc_command(CLI::App& app, CommandRunner& runner) {
       Progress progress("bench reloc");
       const nlohmann::json j = run_reloc(*o, progress);
       write_json(o->json_path, j);
-      progress.done(o->world + ": success " + std::to_string(j["reloc_success_pct"].get<double>()) + " %");
+      progress.done(o->world + ": success " + std::to_string(j["reloc_success_pct"].get<double>()) +
+                    " %");
       return kExitOk;
     };
   });

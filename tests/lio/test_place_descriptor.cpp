@@ -90,7 +90,8 @@ TEST(SphericalHarmonics, ClosedFormsUpToDegreeThree) {
         0.25 * std::sqrt(105.0 / pi) * z * (x * x - y * y),
         0.25 * std::sqrt(35.0 / (2.0 * pi)) * x * (x * x - 3.0 * y * y),
     };
-    for (int i = 0; i < 16; ++i) EXPECT_NEAR(v[i], ref[i], 1e-12) << "index " << i << " at " << u.transpose();
+    for (int i = 0; i < 16; ++i)
+      EXPECT_NEAR(v[i], ref[i], 1e-12) << "index " << i << " at " << u.transpose();
   }
 }
 
@@ -125,7 +126,8 @@ TEST(SphericalHarmonics, PolesAreFinite) {
     for (int l = 0; l <= 8; ++l) {
       for (int m = -l; m <= l; ++m) {
         // On the axis only the zonal harmonics are non-zero: Y_l^0 = √((2l+1)/4π)·(±1)^l.
-        const double ref = m != 0 ? 0.0 : std::sqrt((2.0 * l + 1.0) / (4.0 * kPi)) * std::pow(u.z(), l);
+        const double ref =
+            m != 0 ? 0.0 : std::sqrt((2.0 * l + 1.0) / (4.0 * kPi)) * std::pow(u.z(), l);
         EXPECT_NEAR(v[sh_index(l, m)], ref, 1e-12);
       }
     }
@@ -144,7 +146,8 @@ void expect_rotation_invariant(const std::vector<Vec3>& cloud, std::uint64_t see
     for (std::size_t i = 0; i < cloud.size(); ++i) rotated[i] = R * cloud[i];
     const SphericalHarmonicDescriptor d1 = spherical_harmonic_descriptor(rotated, cfg);
     EXPECT_EQ(d1.num_points, d0.num_points);
-    EXPECT_LT((d1.energies - d0.energies).cwiseAbs().maxCoeff(), rel_tol * scale) << "trial " << trial;
+    EXPECT_LT((d1.energies - d0.energies).cwiseAbs().maxCoeff(), rel_tol * scale)
+        << "trial " << trial;
   }
 }
 
@@ -231,7 +234,8 @@ TEST(ScanContext, ColumnShiftRecoversKnownYaw) {
     worst_same = std::max(worst_same, m.distance);
   }
   // A different scene is farther than any rotation of the same one.
-  const ScanContextMatch other = scan_context_distance(make_scan_context(synthetic_scene(21), cfg), ref);
+  const ScanContextMatch other =
+      scan_context_distance(make_scan_context(synthetic_scene(21), cfg), ref);
   EXPECT_GT(other.distance, 2.0 * worst_same) << "same scene rotated: up to " << worst_same;
 }
 
@@ -245,7 +249,7 @@ TEST(ScanContext, BinsAndRingKey) {
   const std::vector<Vec3> pts = {Vec3(1, 1, 0.5).normalized(), Vec3(0.7, 0.7, 2.0),
                                  Vec3(5, 5, -3.0), Vec3(20, 0, 0), Vec3(NAN, 0, 0)};
   const ScanContext sc = make_scan_context(pts, cfg);
-  EXPECT_NEAR(sc.matrix(0, 2), 3.0, 1e-12);  // max over the two: 2.0 + 1.0
+  EXPECT_NEAR(sc.matrix(0, 2), 3.0, 1e-12);   // max over the two: 2.0 + 1.0
   EXPECT_NEAR(sc.matrix(1, 2), 1e-3, 1e-12);  // below −offset: seen, smallest value
   EXPECT_EQ((sc.matrix.array() > 0).count(), 2);
   EXPECT_NEAR(sc.ring_key[0], 0.25, 1e-12);
@@ -297,7 +301,9 @@ TEST(KeyframeDatabase, SearchEqualsBruteForce) {
     EXPECT_LE(pre[1].distance, pre[2].distance);
   }
   // More results than keyframes: all of them.
-  EXPECT_EQ(db.nearest_spherical_harmonic(spherical_harmonic_descriptor(scenes[0], shc), 100).size(), 25u);
+  EXPECT_EQ(
+      db.nearest_spherical_harmonic(spherical_harmonic_descriptor(scenes[0], shc), 100).size(),
+      25u);
   // A keyframe with a descriptor of another size is refused.
   Keyframe bad;
   SphericalHarmonicConfig small;

@@ -130,8 +130,10 @@ TEST(PoseGraph, SquareLoopMatchesClosedFormAndDenseSolve) {
   EXPECT_GT((end_dr.translation() - d.truth[0].translation()).norm(), 0.1);
   double worst_dr = 0.0, worst_graph = 0.0;
   for (int i = 0; i < n; ++i) {
-    worst_dr = std::max(worst_dr, (d.dead_reckoning[i].translation() - d.truth[i].translation()).norm());
-    worst_graph = std::max(worst_graph, (r.T_world_node[i].translation() - d.truth[i].translation()).norm());
+    worst_dr =
+        std::max(worst_dr, (d.dead_reckoning[i].translation() - d.truth[i].translation()).norm());
+    worst_graph =
+        std::max(worst_graph, (r.T_world_node[i].translation() - d.truth[i].translation()).norm());
   }
   EXPECT_LT(worst_graph, worst_dr);
 }
@@ -154,7 +156,8 @@ TEST(PoseGraph, RobustLossBoundsAWrongLoopClosure) {
   const auto max_dev = [&](const PoseGraphResult& r) {
     double m = 0.0;
     for (std::size_t i = 0; i < d.truth.size(); ++i)
-      m = std::max(m, (r.T_world_node[i].translation() - clean.T_world_node[i].translation()).norm());
+      m = std::max(m,
+                   (r.T_world_node[i].translation() - clean.T_world_node[i].translation()).norm());
     return m;
   };
   EXPECT_LT(max_dev(robust), 0.5 * max_dev(pulled));

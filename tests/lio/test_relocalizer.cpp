@@ -70,8 +70,8 @@ struct Site {
   std::vector<Eigen::Isometry3d> poses;
 };
 
-std::vector<Vec3> render(const sim::World& world, const Eigen::Isometry3d& T_world_body, double t0_s,
-                         std::uint64_t seed) {
+std::vector<Vec3> render(const sim::World& world, const Eigen::Isometry3d& T_world_body,
+                         double t0_s, std::uint64_t seed) {
   LidarParams lidar;
   lidar.mount = LidarMount::kTilted;
   sim::Mid360Config mc;
@@ -81,8 +81,8 @@ std::vector<Vec3> render(const sim::World& world, const Eigen::Isometry3d& T_wor
   const Eigen::Isometry3d T_world_lidar = T_world_body * T_body_lidar;
   std::vector<Vec3> out;
   for (int f = 0; f < 3; ++f) {
-    const LidarScan scan = sensor.scan(world, [&](double) { return T_world_lidar; }, t0_s + 0.1 * f,
-                                       world.info().crop_above_m);
+    const LidarScan scan = sensor.scan(
+        world, [&](double) { return T_world_lidar; }, t0_s + 0.1 * f, world.info().crop_above_m);
     for (const LidarPoint& p : scan.points) out.push_back(T_body_lidar * p.position());
   }
   return out;
@@ -116,17 +116,19 @@ TEST(Relocalizer, FindsARestartWithUnknownYawAndRefusesAnotherSite) {
   // Between two keyframes, 0.3 m aside, a heading the mapping run never had, slightly tilted.
   const std::size_t k = outdoor.poses.size() / 2;
   Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
-  T_true.translation() = 0.5 * (outdoor.poses[k].translation() + outdoor.poses[k + 1].translation()) +
-                         Vec3(0.0, 0.3, 0.1);
+  T_true.translation() =
+      0.5 * (outdoor.poses[k].translation() + outdoor.poses[k + 1].translation()) +
+      Vec3(0.0, 0.3, 0.1);
   T_true.linear() = so3::from_roll_pitch_yaw(deg_to_rad(1.5), deg_to_rad(-1.0), deg_to_rad(137.0));
   const std::vector<Vec3> query = render(outdoor.world, T_true, 500.0, 9);
   const Vec3 g_body = T_true.linear().transpose() * Vec3(0, 0, -9.81);
   const RelocalizationResult r = reloc.relocalize(query, g_body);
-  ASSERT_TRUE(r.accepted()) << "rejected: " << to_string(r.reason) << ", inlier ratio " << r.inlier_ratio
-                          << ", structure inliers " << r.structure_inliers << " ("
-                          << r.structure_inlier_ratio << ")";
+  ASSERT_TRUE(r.accepted()) << "rejected: " << to_string(r.reason) << ", inlier ratio "
+                            << r.inlier_ratio << ", structure inliers " << r.structure_inliers
+                            << " (" << r.structure_inlier_ratio << ")";
   EXPECT_LT((r.T_world_body.translation() - T_true.translation()).norm(), 0.1);
-  EXPECT_LT(rad_to_deg(so3::log(r.T_world_body.linear().transpose() * T_true.linear()).norm()), 1.0);
+  EXPECT_LT(rad_to_deg(so3::log(r.T_world_body.linear().transpose() * T_true.linear()).norm()),
+            1.0);
   EXPECT_GE(r.inlier_ratio, cfg.min_inlier_ratio);
   ASSERT_FALSE(r.sh_candidates.empty());
   ASSERT_FALSE(r.scan_context_candidates.empty());

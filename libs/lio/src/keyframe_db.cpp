@@ -47,9 +47,8 @@ std::vector<KeyframeCandidate> KeyframeDatabase::nearest_spherical_harmonic(
   return k_smallest(std::move(all), k);
 }
 
-std::vector<KeyframeCandidate> KeyframeDatabase::nearest_scan_context(const ScanContext& query,
-                                                                      int k,
-                                                                      int ring_key_candidates) const {
+std::vector<KeyframeCandidate> KeyframeDatabase::nearest_scan_context(
+    const ScanContext& query, int k, int ring_key_candidates) const {
   std::vector<KeyframeCandidate> pre(keyframes_.size());
   for (std::size_t i = 0; i < keyframes_.size(); ++i) {
     pre[i].index = static_cast<int>(i);

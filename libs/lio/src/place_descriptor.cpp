@@ -18,9 +18,9 @@ void SphericalHarmonicConfig::validate() const {
   EAROL_CHECK(shell_edges_m.size() >= 2,
               "reloc.sh.shell_edges_m needs at least 2 edges, got " << shell_edges_m.size());
   for (std::size_t k = 0; k < shell_edges_m.size(); ++k) {
-    EAROL_CHECK(std::isfinite(shell_edges_m[k]) && shell_edges_m[k] >= 0.0,
-                "reloc.sh.shell_edges_m[" << k << "] must be finite and >= 0, got "
-                                          << shell_edges_m[k]);
+    EAROL_CHECK(
+        std::isfinite(shell_edges_m[k]) && shell_edges_m[k] >= 0.0,
+        "reloc.sh.shell_edges_m[" << k << "] must be finite and >= 0, got " << shell_edges_m[k]);
     EAROL_CHECK(k == 0 || shell_edges_m[k] > shell_edges_m[k - 1],
                 "reloc.sh.shell_edges_m must increase, [" << k << "] = " << shell_edges_m[k]
                                                           << " after " << shell_edges_m[k - 1]);
@@ -108,8 +108,8 @@ SphericalHarmonicDescriptor spherical_harmonic_descriptor(const std::vector<Vec3
 double descriptor_distance(const SphericalHarmonicDescriptor& a,
                            const SphericalHarmonicDescriptor& b) {
   EAROL_CHECK(a.energies.size() == b.energies.size(),
-              "spherical-harmonic descriptors of different sizes: " << a.energies.size()
-                                                                    << " vs " << b.energies.size());
+              "spherical-harmonic descriptors of different sizes: " << a.energies.size() << " vs "
+                                                                    << b.energies.size());
   return (a.energies.cwiseSqrt() - b.energies.cwiseSqrt()).norm();
 }
 

@@ -18,7 +18,8 @@ namespace {
 // order (x, y, z, w) under ceres::EigenQuaternionManifold.
 struct EdgeResidual {
   EdgeResidual(const Eigen::Isometry3d& T_ab, const Mat6& sqrt_information_t)
-      : t_ab(T_ab.translation()), q_ab(Eigen::Quaterniond(T_ab.linear()).normalized()),
+      : t_ab(T_ab.translation()),
+        q_ab(Eigen::Quaterniond(T_ab.linear()).normalized()),
         sqrt_info_t(sqrt_information_t) {}
 
   template <class T>
@@ -50,9 +51,10 @@ struct EdgeResidual {
 }  // namespace
 
 void PoseGraphConfig::validate() const {
-  EAROL_CHECK(std::isfinite(loop_loss_scale), "pose_graph.loop_loss_scale must be finite, got "
-                                                   << loop_loss_scale);
-  EAROL_CHECK(max_iterations >= 1, "pose_graph.max_iterations must be >= 1, got " << max_iterations);
+  EAROL_CHECK(std::isfinite(loop_loss_scale),
+              "pose_graph.loop_loss_scale must be finite, got " << loop_loss_scale);
+  EAROL_CHECK(max_iterations >= 1,
+              "pose_graph.max_iterations must be >= 1, got " << max_iterations);
   EAROL_CHECK(std::isfinite(function_tolerance) && function_tolerance > 0.0,
               "pose_graph.function_tolerance must be positive, got " << function_tolerance);
   EAROL_CHECK(fixed_node >= 0, "pose_graph.fixed_node must be >= 0, got " << fixed_node);
@@ -64,7 +66,8 @@ Vec6 pose_graph_residual(const Eigen::Isometry3d& T_world_a, const Eigen::Isomet
   const Vec3 ta = T_world_a.translation(), tb = T_world_b.translation();
   const Eigen::Quaterniond qa(T_world_a.linear()), qb(T_world_b.linear());
   Vec6 r;
-  f(ta.data(), qa.normalized().coeffs().data(), tb.data(), qb.normalized().coeffs().data(), r.data());
+  f(ta.data(), qa.normalized().coeffs().data(), tb.data(), qb.normalized().coeffs().data(),
+    r.data());
   return r;
 }
 
@@ -74,8 +77,9 @@ PoseGraphResult optimize_pose_graph(const std::vector<Eigen::Isometry3d>& initia
   config.validate();
   const int n = static_cast<int>(initial_T_world_node.size());
   EAROL_CHECK(n >= 1, "pose graph: no nodes");
-  EAROL_CHECK(config.fixed_node < n,
-              "pose_graph.fixed_node " << config.fixed_node << " is not a node (" << n << " nodes)");
+  EAROL_CHECK(config.fixed_node < n, "pose_graph.fixed_node " << config.fixed_node
+                                                              << " is not a node (" << n
+                                                              << " nodes)");
   std::vector<double> t(3 * static_cast<std::size_t>(n)), q(4 * static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const Eigen::Isometry3d& T = initial_T_world_node[static_cast<std::size_t>(i)];
@@ -89,20 +93,23 @@ PoseGraphResult optimize_pose_graph(const std::vector<Eigen::Isometry3d>& initia
   ceres::Problem problem;
   for (std::size_t k = 0; k < edges.size(); ++k) {
     const PoseGraphEdge& e = edges[k];
-    EAROL_CHECK(e.from >= 0 && e.from < n && e.to >= 0 && e.to < n && e.from != e.to,
-                "pose graph: edge " << k << " joins nodes " << e.from << " and " << e.to << " of "
-                                    << n);
+    EAROL_CHECK(
+        e.from >= 0 && e.from < n && e.to >= 0 && e.to < n && e.from != e.to,
+        "pose graph: edge " << k << " joins nodes " << e.from << " and " << e.to << " of " << n);
     EAROL_CHECK(e.T_from_to.matrix().allFinite() && e.information.allFinite(),
                 "pose graph: edge " << k << " is not finite");
     const Eigen::LLT<Mat6> llt(0.5 * (e.information + e.information.transpose()));
-    EAROL_CHECK(llt.info() == Eigen::Success,
-                "pose graph: edge " << k << " has an information matrix that is not positive definite");
+    EAROL_CHECK(
+        llt.info() == Eigen::Success,
+        "pose graph: edge " << k << " has an information matrix that is not positive definite");
     const Mat6 sqrt_info_t = llt.matrixL().transpose();
     auto* cost = new ceres::AutoDiffCostFunction<EdgeResidual, 6, 3, 4, 3, 4>(
         new EdgeResidual(e.T_from_to, sqrt_info_t));
-    ceres::LossFunction* loss =
-        e.loop_closure && config.loop_loss_scale > 0.0 ? new ceres::CauchyLoss(config.loop_loss_scale) : nullptr;
-    problem.AddResidualBlock(cost, loss, &t[3 * e.from], &q[4 * e.from], &t[3 * e.to], &q[4 * e.to]);
+    ceres::LossFunction* loss = e.loop_closure && config.loop_loss_scale > 0.0
+                                    ? new ceres::CauchyLoss(config.loop_loss_scale)
+                                    : nullptr;
+    problem.AddResidualBlock(cost, loss, &t[3 * e.from], &q[4 * e.from], &t[3 * e.to],
+                             &q[4 * e.to]);
   }
   PoseGraphResult result;
   result.T_world_node = initial_T_world_node;
@@ -139,7 +146,9 @@ PoseGraphResult optimize_pose_graph(const std::vector<Eigen::Isometry3d>& initia
   for (int i = 0; i < n; ++i) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Map<const Vec3>(&t[3 * i]);
-    T.linear() = Eigen::Quaterniond(Eigen::Map<const Eigen::Vector4d>(&q[4 * i])).normalized().toRotationMatrix();
+    T.linear() = Eigen::Quaterniond(Eigen::Map<const Eigen::Vector4d>(&q[4 * i]))
+                     .normalized()
+                     .toRotationMatrix();
     result.T_world_node[static_cast<std::size_t>(i)] = T;
   }
   return result;

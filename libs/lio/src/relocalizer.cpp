@@ -46,10 +46,9 @@ double score_hypothesis(const std::vector<Vec3>& points_level, const Vec3& origi
 // The grid of hypotheses around `center` (offsets −n…n steps horizontally, −1…1 in yaw and,
 // when z_m > 0, vertically), best first; the `keep` best are returned.
 std::vector<Hypothesis> grid_search(const std::vector<Vec3>& points_level, const Vec3& origin_level,
-                                    const Hypothesis& center,
-                                    double radius_m, double step_m, double z_m, double yaw_step_rad,
-                                    double score_radius_m, int keep,
-                                    const mapping::VoxelHashMap& map) {
+                                    const Hypothesis& center, double radius_m, double step_m,
+                                    double z_m, double yaw_step_rad, double score_radius_m,
+                                    int keep, const mapping::VoxelHashMap& map) {
   mapping::NeighborBuffer nb;
   const int n = static_cast<int>(std::floor(radius_m / step_m + 1e-9));
   std::vector<Hypothesis> all;
@@ -98,9 +97,10 @@ struct Verification {
 // max(free_space_end_margin_m, 25 % of the range, 1.5 r / |n·d|): where a ray at incidence
 // n·d comes within r of its own surface, or nears the floor. Rays too grazing to check do not
 // count.
-double free_space_violation(const std::vector<Vec3>& rays_body, const std::vector<Vec3>& normals_body,
-                            const NavState& x, const Vec3& origin_body,
-                            const mapping::VoxelHashMap& map, const RelocalizerConfig& c) {
+double free_space_violation(const std::vector<Vec3>& rays_body,
+                            const std::vector<Vec3>& normals_body, const NavState& x,
+                            const Vec3& origin_body, const mapping::VoxelHashMap& map,
+                            const RelocalizerConfig& c) {
   const Vec3 o = x.R_world_imu * origin_body + x.p_world_imu;
   mapping::NeighborBuffer nb;
   int violated = 0, checked = 0;
@@ -109,9 +109,8 @@ double free_space_violation(const std::vector<Vec3>& rays_body, const std::vecto
     const double range = d_body.norm();
     if (range <= 0.0) continue;
     const double incidence = std::abs(normals_body[i].dot(d_body)) / range;
-    const double stop =
-        range - std::max({c.free_space_end_margin_m, 0.25 * range,
-                          1.5 * c.free_space_radius_m / std::max(incidence, 1e-3)});
+    const double stop = range - std::max({c.free_space_end_margin_m, 0.25 * range,
+                                          1.5 * c.free_space_radius_m / std::max(incidence, 1e-3)});
     if (stop <= c.min_range_m) continue;
     ++checked;
     const Vec3 dir = x.R_world_imu * d_body / range;
@@ -130,9 +129,10 @@ double free_space_violation(const std::vector<Vec3>& rays_body, const std::vecto
 Verification register_and_verify(const std::vector<Vec3>& points_body,
                                  const std::vector<std::uint8_t>& structure,
                                  const std::vector<Vec3>& rays_body,
-                                 const std::vector<Vec3>& ray_normals_body, const Mat3& R_level_body,
-                                 const Vec3& gravity_unit_body, const Hypothesis& start,
-                                 const mapping::VoxelHashMap& map, const RelocalizerConfig& c) {
+                                 const std::vector<Vec3>& ray_normals_body,
+                                 const Mat3& R_level_body, const Vec3& gravity_unit_body,
+                                 const Hypothesis& start, const mapping::VoxelHashMap& map,
+                                 const RelocalizerConfig& c) {
   using Reason = RelocalizationResult::Reason;
   MatchOptions opt;
   opt.num_neighbors = c.num_neighbors;
@@ -166,7 +166,8 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
 
   // The matches at the converged pose (planes searched again there).
   LinearizedMeasurement lin;
-  const MatchStats st = linearize_point_to_plane(x, points_body, map, nullptr, opt, true, cache, lin);
+  const MatchStats st =
+      linearize_point_to_plane(x, points_body, map, nullptr, opt, true, cache, lin);
   int structure_points = 0, structure_inliers = 0;
   for (std::size_t i = 0; i < points_body.size(); ++i) {
     structure_points += structure[i];
@@ -230,42 +231,56 @@ void RelocalizerConfig::validate() const {
   sh.validate();
   scan_context.validate();
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  EAROL_CHECK(sh_candidates >= 0 && scan_context_candidates >= 0 &&
-                  sh_candidates + scan_context_candidates >= 1,
-              "reloc: sh_candidates and scan_context_candidates must be >= 0 with a positive sum, got "
-                  << sh_candidates << " and " << scan_context_candidates);
-  EAROL_CHECK(ring_key_candidates >= 0, "reloc.ring_key_candidates must be >= 0, got " << ring_key_candidates);
+  EAROL_CHECK(
+      sh_candidates >= 0 && scan_context_candidates >= 0 &&
+          sh_candidates + scan_context_candidates >= 1,
+      "reloc: sh_candidates and scan_context_candidates must be >= 0 with a positive sum, got "
+          << sh_candidates << " and " << scan_context_candidates);
+  EAROL_CHECK(ring_key_candidates >= 0,
+              "reloc.ring_key_candidates must be >= 0, got " << ring_key_candidates);
   EAROL_CHECK(std::isfinite(min_range_m) && min_range_m >= 0.0,
               "reloc.min_range_m must be >= 0, got " << min_range_m);
   EAROL_CHECK(positive(scan_voxel_m), "reloc.scan_voxel_m must be positive, got " << scan_voxel_m);
   EAROL_CHECK(max_registration_points >= 10,
               "reloc.max_registration_points must be >= 10, got " << max_registration_points);
-  EAROL_CHECK(max_score_points >= 10, "reloc.max_score_points must be >= 10, got " << max_score_points);
+  EAROL_CHECK(max_score_points >= 10,
+              "reloc.max_score_points must be >= 10, got " << max_score_points);
   EAROL_CHECK(std::isfinite(search_radius_m) && search_radius_m >= 0.0,
               "reloc.search_radius_m must be >= 0, got " << search_radius_m);
-  EAROL_CHECK(positive(search_step_m), "reloc.search_step_m must be positive, got " << search_step_m);
-  EAROL_CHECK(std::isfinite(search_z_m) && search_z_m >= 0.0, "reloc.search_z_m must be >= 0, got " << search_z_m);
+  EAROL_CHECK(positive(search_step_m),
+              "reloc.search_step_m must be positive, got " << search_step_m);
+  EAROL_CHECK(std::isfinite(search_z_m) && search_z_m >= 0.0,
+              "reloc.search_z_m must be >= 0, got " << search_z_m);
   EAROL_CHECK(std::isfinite(search_yaw_deg) && search_yaw_deg >= 0.0,
               "reloc.search_yaw_deg must be >= 0, got " << search_yaw_deg);
-  EAROL_CHECK(positive(score_radius_m), "reloc.score_radius_m must be positive, got " << score_radius_m);
+  EAROL_CHECK(positive(score_radius_m),
+              "reloc.score_radius_m must be positive, got " << score_radius_m);
   EAROL_CHECK(max_iterations >= 1, "reloc.max_iterations must be >= 1, got " << max_iterations);
-  EAROL_CHECK(positive(convergence_eps), "reloc.convergence_eps must be positive, got " << convergence_eps);
+  EAROL_CHECK(positive(convergence_eps),
+              "reloc.convergence_eps must be positive, got " << convergence_eps);
   EAROL_CHECK(num_neighbors >= 3 && num_neighbors <= mapping::kMaxNeighbors,
-              "reloc.num_neighbors must be in [3, " << mapping::kMaxNeighbors << "], got " << num_neighbors);
-  EAROL_CHECK(positive(max_neighbor_dist_m), "reloc.max_neighbor_dist_m must be positive, got " << max_neighbor_dist_m);
-  EAROL_CHECK(positive(plane_thickness_m), "reloc.plane_thickness_m must be positive, got " << plane_thickness_m);
+              "reloc.num_neighbors must be in [3, " << mapping::kMaxNeighbors << "], got "
+                                                    << num_neighbors);
+  EAROL_CHECK(positive(max_neighbor_dist_m),
+              "reloc.max_neighbor_dist_m must be positive, got " << max_neighbor_dist_m);
+  EAROL_CHECK(positive(plane_thickness_m),
+              "reloc.plane_thickness_m must be positive, got " << plane_thickness_m);
   EAROL_CHECK(std::isfinite(robust_scale_m) && robust_scale_m >= 0.0,
               "reloc.robust_scale_m must be >= 0, got " << robust_scale_m);
-  EAROL_CHECK(positive(inlier_distance_m), "reloc.inlier_distance_m must be positive, got " << inlier_distance_m);
+  EAROL_CHECK(positive(inlier_distance_m),
+              "reloc.inlier_distance_m must be positive, got " << inlier_distance_m);
   EAROL_CHECK(min_inliers >= 1, "reloc.min_inliers must be >= 1, got " << min_inliers);
   EAROL_CHECK(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0,
               "reloc.min_inlier_ratio must be in [0, 1], got " << min_inlier_ratio);
-  EAROL_CHECK(positive(max_mean_residual_m), "reloc.max_mean_residual_m must be positive, got " << max_mean_residual_m);
+  EAROL_CHECK(positive(max_mean_residual_m),
+              "reloc.max_mean_residual_m must be positive, got " << max_mean_residual_m);
   EAROL_CHECK(min_constraint >= 0.0 && min_constraint <= 1.0 / 3.0,
               "reloc.min_constraint must be in [0, 1/3], got " << min_constraint);
   EAROL_CHECK(positive(max_tilt_deg), "reloc.max_tilt_deg must be positive, got " << max_tilt_deg);
-  EAROL_CHECK(positive(max_correction_m), "reloc.max_correction_m must be positive, got " << max_correction_m);
-  EAROL_CHECK(positive(max_correction_deg), "reloc.max_correction_deg must be positive, got " << max_correction_deg);
+  EAROL_CHECK(positive(max_correction_m),
+              "reloc.max_correction_m must be positive, got " << max_correction_m);
+  EAROL_CHECK(positive(max_correction_deg),
+              "reloc.max_correction_deg must be positive, got " << max_correction_deg);
   EAROL_CHECK(lidar_origin_body.allFinite(), "reloc.lidar_origin_body must be finite");
   EAROL_CHECK(std::isfinite(ambiguity_margin) && ambiguity_margin >= 0.0,
               "reloc.ambiguity_margin must be >= 0, got " << ambiguity_margin);
@@ -275,19 +290,25 @@ void RelocalizerConfig::validate() const {
               "reloc.descriptor_voxel_m must be >= 0, got " << descriptor_voxel_m);
   EAROL_CHECK(horizontal_normal_cos > 0.0 && horizontal_normal_cos < 1.0,
               "reloc.horizontal_normal_cos must be in (0, 1), got " << horizontal_normal_cos);
-  EAROL_CHECK(min_structure_inlier_ratio >= 0.0 && min_structure_inlier_ratio <= 1.0,
-              "reloc.min_structure_inlier_ratio must be in [0, 1], got " << min_structure_inlier_ratio);
+  EAROL_CHECK(
+      min_structure_inlier_ratio >= 0.0 && min_structure_inlier_ratio <= 1.0,
+      "reloc.min_structure_inlier_ratio must be in [0, 1], got " << min_structure_inlier_ratio);
   EAROL_CHECK(std::isfinite(descriptor_agreement_m) && descriptor_agreement_m >= 0.0,
               "reloc.descriptor_agreement_m must be >= 0, got " << descriptor_agreement_m);
-  EAROL_CHECK(min_structure_inliers >= 0, "reloc.min_structure_inliers must be >= 0, got " << min_structure_inliers);
-  EAROL_CHECK(max_free_space_rays >= 1, "reloc.max_free_space_rays must be >= 1, got " << max_free_space_rays);
-  EAROL_CHECK(positive(free_space_step_m), "reloc.free_space_step_m must be positive, got " << free_space_step_m);
-  EAROL_CHECK(positive(free_space_radius_m), "reloc.free_space_radius_m must be positive, got " << free_space_radius_m);
+  EAROL_CHECK(min_structure_inliers >= 0,
+              "reloc.min_structure_inliers must be >= 0, got " << min_structure_inliers);
+  EAROL_CHECK(max_free_space_rays >= 1,
+              "reloc.max_free_space_rays must be >= 1, got " << max_free_space_rays);
+  EAROL_CHECK(positive(free_space_step_m),
+              "reloc.free_space_step_m must be positive, got " << free_space_step_m);
+  EAROL_CHECK(positive(free_space_radius_m),
+              "reloc.free_space_radius_m must be positive, got " << free_space_radius_m);
   EAROL_CHECK(std::isfinite(free_space_end_margin_m) && free_space_end_margin_m >= 0.0,
               "reloc.free_space_end_margin_m must be >= 0, got " << free_space_end_margin_m);
   EAROL_CHECK(max_free_space_violation >= 0.0 && max_free_space_violation <= 1.0,
               "reloc.max_free_space_violation must be in [0, 1], got " << max_free_space_violation);
-  EAROL_CHECK(max_registrations >= 1, "reloc.max_registrations must be >= 1, got " << max_registrations);
+  EAROL_CHECK(max_registrations >= 1,
+              "reloc.max_registrations must be >= 1, got " << max_registrations);
   EAROL_CHECK(std::isfinite(register_score_margin) && register_score_margin >= 0.0,
               "reloc.register_score_margin must be >= 0, got " << register_score_margin);
 }
@@ -295,16 +316,26 @@ void RelocalizerConfig::validate() const {
 const char* to_string(RelocalizationResult::Reason reason) {
   using R = RelocalizationResult::Reason;
   switch (reason) {
-    case R::kNone: return "none";
-    case R::kNotConverged: return "not_converged";
-    case R::kTooFewInliers: return "too_few_inliers";
-    case R::kLargeResidual: return "large_residual";
-    case R::kUnconstrained: return "unconstrained";
-    case R::kInconsistentTilt: return "inconsistent_tilt";
-    case R::kLargeCorrection: return "large_correction";
-    case R::kFreeSpaceViolated: return "free_space_violated";
-    case R::kAmbiguous: return "ambiguous";
-    case R::kDisagreesWithDescriptors: return "disagrees_with_descriptors";
+    case R::kNone:
+      return "none";
+    case R::kNotConverged:
+      return "not_converged";
+    case R::kTooFewInliers:
+      return "too_few_inliers";
+    case R::kLargeResidual:
+      return "large_residual";
+    case R::kUnconstrained:
+      return "unconstrained";
+    case R::kInconsistentTilt:
+      return "inconsistent_tilt";
+    case R::kLargeCorrection:
+      return "large_correction";
+    case R::kFreeSpaceViolated:
+      return "free_space_violated";
+    case R::kAmbiguous:
+      return "ambiguous";
+    case R::kDisagreesWithDescriptors:
+      return "disagrees_with_descriptors";
   }
   return "unknown";
 }
@@ -479,7 +510,8 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
       keyframes_->nearest_scan_context(sc, c.scan_context_candidates, c.ring_key_candidates);
   std::vector<int> order;
   for (std::size_t rank = 0;
-       rank < std::max(result.sh_candidates.size(), result.scan_context_candidates.size()); ++rank) {
+       rank < std::max(result.sh_candidates.size(), result.scan_context_candidates.size());
+       ++rank) {
     for (const auto* list : {&result.scan_context_candidates, &result.sh_candidates}) {
       if (rank < list->size()) {
         const int idx = (*list)[rank].index;
@@ -519,10 +551,9 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
       const std::vector<Hypothesis> coarse =
           grid_search(score_level, origin_level, center, c.search_radius_m, c.search_step_m, 0.0,
                       deg_to_rad(c.search_yaw_deg), c.score_radius_m, 1, *map_);
-      const std::vector<Hypothesis> fine =
-          grid_search(score_level, origin_level, coarse.front(), 0.5 * c.search_step_m,
-                      0.5 * c.search_step_m, c.search_z_m, 0.5 * deg_to_rad(c.search_yaw_deg),
-                      0.5 * c.score_radius_m, 1, *map_);
+      const std::vector<Hypothesis> fine = grid_search(
+          score_level, origin_level, coarse.front(), 0.5 * c.search_step_m, 0.5 * c.search_step_m,
+          c.search_z_m, 0.5 * deg_to_rad(c.search_yaw_deg), 0.5 * c.score_radius_m, 1, *map_);
       starts.push_back({idx, center, fine.front()});
     }
   }
@@ -546,9 +577,8 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
         s.h.score < starts.front().h.score - c.register_score_margin) {
       break;
     }
-    const Verification v =
-        register_and_verify(reg_body, structure, rays_body, ray_normals_body, R_level_body,
-                            g_unit_body, s.h, *map_, c);
+    const Verification v = register_and_verify(reg_body, structure, rays_body, ray_normals_body,
+                                               R_level_body, g_unit_body, s.h, *map_, c);
     ++result.candidates_tried;
     if (v.reason == Reason::kNone) {
       passed.push_back({s.keyframe, v});
@@ -604,8 +634,9 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
     for (const auto* list : {&result.scan_context_candidates, &result.sh_candidates}) {
       if (list->empty()) continue;
       const Keyframe& top = (*keyframes_)[static_cast<std::size_t>(list->front().index)];
-      agrees = agrees || (top.T_world_body.translation() - best.v.T_world_body.translation()).norm() <=
-                             c.descriptor_agreement_m;
+      agrees =
+          agrees || (top.T_world_body.translation() - best.v.T_world_body.translation()).norm() <=
+                        c.descriptor_agreement_m;
     }
     if (!agrees) {
       result.reason = Reason::kDisagreesWithDescriptors;

@@ -10,17 +10,19 @@
 namespace earol::lio {
 
 void ScanContextConfig::validate() const {
-  EAROL_CHECK(rings >= 1 && rings <= 1000, "reloc.scan_context.rings must be in [1, 1000], got " << rings);
+  EAROL_CHECK(rings >= 1 && rings <= 1000,
+              "reloc.scan_context.rings must be in [1, 1000], got " << rings);
   EAROL_CHECK(sectors >= 4 && sectors <= 3600,
               "reloc.scan_context.sectors must be in [4, 3600], got " << sectors);
   EAROL_CHECK(std::isfinite(max_radius_m) && max_radius_m > 0.0,
               "reloc.scan_context.max_radius_m must be positive, got " << max_radius_m);
-  EAROL_CHECK(std::isfinite(height_offset_m) && height_offset_m >= 0.0,
-              "reloc.scan_context.height_offset_m must be finite and >= 0, got "
-                  << height_offset_m);
+  EAROL_CHECK(
+      std::isfinite(height_offset_m) && height_offset_m >= 0.0,
+      "reloc.scan_context.height_offset_m must be finite and >= 0, got " << height_offset_m);
 }
 
-ScanContext make_scan_context(const std::vector<Vec3>& points_level, const ScanContextConfig& config) {
+ScanContext make_scan_context(const std::vector<Vec3>& points_level,
+                              const ScanContextConfig& config) {
   config.validate();
   ScanContext sc;
   sc.matrix = Eigen::MatrixXd::Zero(config.rings, config.sectors);
@@ -46,10 +48,9 @@ ScanContext make_scan_context(const std::vector<Vec3>& points_level, const ScanC
 ScanContextMatch scan_context_distance(const ScanContext& query, const ScanContext& candidate) {
   EAROL_CHECK(query.matrix.rows() == candidate.matrix.rows() &&
                   query.matrix.cols() == candidate.matrix.cols(),
-              "Scan Contexts of different sizes: " << query.matrix.rows() << "x"
-                                                   << query.matrix.cols() << " vs "
-                                                   << candidate.matrix.rows() << "x"
-                                                   << candidate.matrix.cols());
+              "Scan Contexts of different sizes: "
+                  << query.matrix.rows() << "x" << query.matrix.cols() << " vs "
+                  << candidate.matrix.rows() << "x" << candidate.matrix.cols());
   const int ns = static_cast<int>(query.matrix.cols());
   const Eigen::RowVectorXd qn = query.matrix.colwise().norm();
   const Eigen::RowVectorXd cn = candidate.matrix.colwise().norm();

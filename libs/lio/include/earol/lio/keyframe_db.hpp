@@ -25,10 +25,10 @@ struct Keyframe {
 
 /// One search result.
 struct KeyframeCandidate {
-  int index = -1;          ///< into KeyframeDatabase
-  double distance = 0.0;   ///< descriptor distance
-  double yaw_rad = 0.0;    ///< Scan Context only: yaw of the query's levelled frame in the
-                           ///< keyframe's (see ScanContextMatch)
+  int index = -1;         ///< into KeyframeDatabase
+  double distance = 0.0;  ///< descriptor distance
+  double yaw_rad = 0.0;   ///< Scan Context only: yaw of the query's levelled frame in the
+                          ///< keyframe's (see ScanContextMatch)
 };
 
 class KeyframeDatabase {
@@ -42,8 +42,8 @@ class KeyframeDatabase {
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
 
   /// The k keyframes nearest to `query` in descriptor_distance, nearest first (exact).
-  std::vector<KeyframeCandidate> nearest_spherical_harmonic(const SphericalHarmonicDescriptor& query,
-                                                            int k) const;
+  std::vector<KeyframeCandidate> nearest_spherical_harmonic(
+      const SphericalHarmonicDescriptor& query, int k) const;
   /// Scan Context's two-stage search: the `ring_key_candidates` nearest ring keys (L2), then
   /// the k of them nearest in the column-shift distance, nearest first, with their yaw.
   /// ring_key_candidates ≤ 0 compares the full distance against every keyframe.

@@ -63,62 +63,63 @@ struct RelocalizerConfig {
   /// (mapping::VoxelMapConfig::view_directions), matching and scoring use only map points
   /// seen from the same side as the query's, so that the two faces of a thin wall stay apart.
   Vec3 lidar_origin_body = Vec3::Zero();
-  int sh_candidates = 4;            ///< keyframes taken from the spherical-harmonic search
-  int scan_context_candidates = 10; ///< keyframes taken from the Scan Context search
-  int ring_key_candidates = 25;     ///< Scan Context's ring-key preselection
+  int sh_candidates = 4;             ///< keyframes taken from the spherical-harmonic search
+  int scan_context_candidates = 10;  ///< keyframes taken from the Scan Context search
+  int ring_key_candidates = 25;      ///< Scan Context's ring-key preselection
 
-  double descriptor_voxel_m = 0.1;    ///< downsampling before the descriptors (0 = none) [m]
+  double descriptor_voxel_m = 0.1;  ///< downsampling before the descriptors (0 = none) [m]
   /// The spherical-harmonic descriptor leaves out points on horizontal local planes (the
   /// ground looks the same at every place and would dominate the energies).
   bool sh_without_ground = true;
-  double scan_voxel_m = 0.25;         ///< downsampling of the query for registration [m]
-  int max_registration_points = 1000; ///< at most this many registration points (uniform stride)
-  int max_score_points = 100;         ///< points scored per coarse hypothesis
+  double scan_voxel_m = 0.25;          ///< downsampling of the query for registration [m]
+  int max_registration_points = 1000;  ///< at most this many registration points (uniform stride)
+  int max_score_points = 100;          ///< points scored per coarse hypothesis
   /// A query point whose local plane (in the query) has |n_z| above this lies on a
   /// horizontal surface; the others are the structure that scoring and uniqueness use.
   double horizontal_normal_cos = 0.9;
 
   /// Coarse search around the candidate keyframe, scored on structure points. Level 1:
   /// horizontal offsets and yaws; level 2 around its best: half the steps, and heights.
-  double search_radius_m = 1.0;   ///< horizontal offsets within ±this [m]
-  double search_step_m = 0.5;     ///< horizontal step [m]
-  double search_z_m = 0.15;       ///< level 2 vertical offsets −this, 0, +this [m]
-  double search_yaw_deg = 4.0;    ///< yaw offsets −this, 0, +this around the descriptor's [deg]
-  double score_radius_m = 0.35;   ///< a point scores when a map point is this near (level 2: half) [m]
-  bool search_flipped_yaw = false; ///< also search the heading opposite the column shift's
-  int max_registrations = 6;      ///< candidates registered, best coarse score first
+  double search_radius_m = 1.0;  ///< horizontal offsets within ±this [m]
+  double search_step_m = 0.5;    ///< horizontal step [m]
+  double search_z_m = 0.15;      ///< level 2 vertical offsets −this, 0, +this [m]
+  double search_yaw_deg = 4.0;   ///< yaw offsets −this, 0, +this around the descriptor's [deg]
+  double score_radius_m =
+      0.35;  ///< a point scores when a map point is this near (level 2: half) [m]
+  bool search_flipped_yaw = false;      ///< also search the heading opposite the column shift's
+  int max_registrations = 6;            ///< candidates registered, best coarse score first
   double register_score_margin = 0.25;  ///< only those within this score of the best
 
-  int max_iterations = 20;          ///< registration iterations
-  double convergence_eps = 1e-3;    ///< converged when every pose step entry is below this [m, rad]
-  int num_neighbors = 5;            ///< plane fit neighbours (as the LIO)
-  double max_neighbor_dist_m = 1.0; ///< farthest neighbour [m]
-  double plane_thickness_m = 0.1;   ///< plane acceptance (as the LIO) [m]
-  double robust_scale_m = 0.05;     ///< Cauchy scale of the residuals [m]
+  int max_iterations = 20;        ///< registration iterations
+  double convergence_eps = 1e-3;  ///< converged when every pose step entry is below this [m, rad]
+  int num_neighbors = 5;          ///< plane fit neighbours (as the LIO)
+  double max_neighbor_dist_m = 1.0;  ///< farthest neighbour [m]
+  double plane_thickness_m = 0.1;    ///< plane acceptance (as the LIO) [m]
+  double robust_scale_m = 0.05;      ///< Cauchy scale of the residuals [m]
 
   // The acceptance rule (see the file comment).
-  double inlier_distance_m = 0.1;    ///< [m]
+  double inlier_distance_m = 0.1;  ///< [m]
   int min_inliers = 300;
   double min_inlier_ratio = 0.5;
   double min_structure_inlier_ratio = 0.5;  ///< of the structure points (not floor)
-  int min_structure_inliers = 0;  ///< structure inliers needed (0: off; outdoor queries of the
-                                  ///< tilted MID360 hold only 1-31, seen from the ground)
-  double max_mean_residual_m = 0.05; ///< [m]
+  int min_structure_inliers = 0;      ///< structure inliers needed (0: off; outdoor queries of the
+                                      ///< tilted MID360 hold only 1-31, seen from the ground)
+  double max_mean_residual_m = 0.05;  ///< [m]
   double min_constraint = 0.02;
-  double max_tilt_deg = 3.0;         ///< [deg]
-  double max_correction_m = 0.6;     ///< [m]
-  double max_correction_deg = 8.0;   ///< [deg]
+  double max_tilt_deg = 3.0;        ///< [deg]
+  double max_correction_m = 0.6;    ///< [m]
+  double max_correction_deg = 8.0;  ///< [deg]
   /// Free space: rays from the LiDAR to structure points must not cross mapped surfaces.
   int max_free_space_rays = 150;
-  double free_space_step_m = 0.08;        ///< march step along a ray [m]
-  double free_space_radius_m = 0.08;      ///< a map point this near the ray blocks it [m]
-  double free_space_end_margin_m = 0.5;   ///< at least the ray's last this is not checked [m]
-  double max_free_space_violation = 0.15; ///< largest fraction of blocked rays
+  double free_space_step_m = 0.08;         ///< march step along a ray [m]
+  double free_space_radius_m = 0.08;       ///< a map point this near the ray blocks it [m]
+  double free_space_end_margin_m = 0.5;    ///< at least the ray's last this is not checked [m]
+  double max_free_space_violation = 0.15;  ///< largest fraction of blocked rays
   /// Uniqueness: when hypotheses farther apart than distinct_m or distinct_deg both pass,
   /// the best is accepted only if its inlier ratio beats every other by this much.
   double ambiguity_margin = 0.08;
-  double distinct_m = 1.0;    ///< [m]
-  double distinct_deg = 10.0; ///< [deg]
+  double distinct_m = 1.0;     ///< [m]
+  double distinct_deg = 10.0;  ///< [deg]
   /// Agreement: the accepted pose lies within this of the first-ranked keyframe of Scan
   /// Context or of the spherical harmonics (0 = off) [m].
   double descriptor_agreement_m = 2.0;
@@ -130,10 +131,10 @@ struct RelocalizerConfig {
 /// What relocalize() found.
 struct RelocalizationResult {
   enum class Status {
-    kAccepted,       ///< a candidate passed verification: T_world_body is the pose
-    kRejected,       ///< candidates were found, none passed (reason says why the best failed)
-    kNoKeyframes,    ///< the database is empty
-    kTooFewPoints,   ///< the query has fewer usable points than min_inliers
+    kAccepted,      ///< a candidate passed verification: T_world_body is the pose
+    kRejected,      ///< candidates were found, none passed (reason says why the best failed)
+    kNoKeyframes,   ///< the database is empty
+    kTooFewPoints,  ///< the query has fewer usable points than min_inliers
   };
   /// Why a candidate failed verification.
   enum class Reason {
@@ -152,19 +153,19 @@ struct RelocalizationResult {
   Reason reason = Reason::kNone;
   /// The pose when accepted; otherwise that of the best hypothesis, for diagnosis only.
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
-  int keyframe = -1;          ///< the candidate keyframe accepted (or best rejected)
-  int candidates_tried = 0;   ///< registrations run
+  int keyframe = -1;         ///< the candidate keyframe accepted (or best rejected)
+  int candidates_tried = 0;  ///< registrations run
   int inliers = 0;
   double inlier_ratio = 0.0;
   double structure_inlier_ratio = 0.0;  ///< inliers among the structure points
   int structure_inliers = 0;
-  double free_space_violation = 0.0;    ///< fraction of rays crossing mapped surfaces
+  double free_space_violation = 0.0;  ///< fraction of rays crossing mapped surfaces
   double mean_abs_residual_m = 0.0;
-  double constraint = 0.0;    ///< smallest eigenvalue of Σ w n nᵀ / Σ w
+  double constraint = 0.0;  ///< smallest eigenvalue of Σ w n nᵀ / Σ w
   int iterations = 0;
-  int hypotheses_passed = 0;  ///< registrations that passed every check but uniqueness
-  double descriptor_ms = 0.0;  ///< wall time of levelling, descriptors and search [ms]
-  double search_ms = 0.0;      ///< of the coarse correlative searches [ms]
+  int hypotheses_passed = 0;     ///< registrations that passed every check but uniqueness
+  double descriptor_ms = 0.0;    ///< wall time of levelling, descriptors and search [ms]
+  double search_ms = 0.0;        ///< of the coarse correlative searches [ms]
   double registration_ms = 0.0;  ///< of the registrations and checks [ms]
   /// The descriptor searches, nearest first (for recall figures).
   std::vector<KeyframeCandidate> sh_candidates;
@@ -193,7 +194,8 @@ class Relocalizer {
 
   /// The pose of a query cloud `points_body` (body frame, origin at the body) given the
   /// gravity direction in the body frame (any length > 0). Non-finite points are skipped.
-  RelocalizationResult relocalize(const std::vector<Vec3>& points_body, const Vec3& gravity_body) const;
+  RelocalizationResult relocalize(const std::vector<Vec3>& points_body,
+                                  const Vec3& gravity_body) const;
 
   const RelocalizerConfig& config() const { return config_; }
 

@@ -40,7 +40,8 @@ struct ScanContext {
 
 /// Scan Context of `points_level` (levelled frame: z up, origin at the sensor). Non-finite
 /// points are skipped.
-ScanContext make_scan_context(const std::vector<Vec3>& points_level, const ScanContextConfig& config);
+ScanContext make_scan_context(const std::vector<Vec3>& points_level,
+                              const ScanContextConfig& config);
 
 /// Result of comparing two contexts.
 struct ScanContextMatch {
