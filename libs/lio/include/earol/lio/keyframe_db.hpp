@@ -2,7 +2,7 @@
 /// \file
 /// The keyframes of a mapped site with their place descriptors, and nearest-neighbour search
 /// over them (issue 21). Exact search: a keyframe every metre of a flight is a few hundred
-/// to a few thousand entries, where a linear scan over 81-float descriptors takes
+/// to a few thousand entries, where a linear scan over 72-value descriptors takes
 /// microseconds and needs no index to keep up to date.
 
 #include <Eigen/Geometry>
