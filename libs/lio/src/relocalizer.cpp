@@ -150,10 +150,40 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
   Mat18 P = Mat18::Identity() * 1e-6;
   P.topLeftCorner<6, 6>() = Mat6::Identity() * 1e4;
   MatchCache cache;
+  // Early abandonment: from iteration `abandon_after_iterations` on, a registration whose
+  // inliers (all, or on structure) are below `abandon_inlier_fraction` of what the rule
+  // needs is stopped and refused as too few inliers (a start in the wrong place seldom
+  // gains them in the remaining iterations, and runs all of them).
+  int total_structure = 0;
+  for (const std::uint8_t s : structure) total_structure += s;
+  const double needed_inliers =
+      std::max(static_cast<double>(c.min_inliers), c.min_inlier_ratio * points_body.size());
+  const double needed_structure =
+      std::max(static_cast<double>(c.min_structure_inliers),
+               c.min_structure_inlier_ratio * total_structure);
+  int iteration = 0;
+  bool abandoned = false;
   const IeskfResult r = iterated_update(
       x, P, c.max_iterations, c.convergence_eps, c.min_inliers,
       [&](const NavState& xi, LinearizedMeasurement& lin) {
         linearize_point_to_plane(xi, points_body, map, nullptr, opt, true, cache, lin);
+        if (c.abandon_after_iterations > 0 && ++iteration > c.abandon_after_iterations) {
+          int inliers = 0, structure_inliers = 0;
+          for (std::size_t i = 0; i < points_body.size(); ++i) {
+            if (!cache.ok[i]) continue;
+            const PlaneFit& pl = cache.planes[i];
+            const double res =
+                pl.normal.dot(xi.R_world_imu * points_body[i] + xi.p_world_imu - pl.centroid);
+            if (std::abs(res) > c.inlier_distance_m) continue;
+            ++inliers;
+            structure_inliers += structure[i];
+          }
+          if (inliers < c.abandon_inlier_fraction * needed_inliers ||
+              structure_inliers < c.abandon_inlier_fraction * needed_structure) {
+            abandoned = true;
+            return false;
+          }
+        }
         return lin.num_matches > 0;
       },
       [](const LinearizedMeasurement&) { return Mat6::Zero(); });
@@ -162,6 +192,10 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
   v.iterations = r.iterations;
   v.T_world_body.linear() = x.R_world_imu;
   v.T_world_body.translation() = x.p_world_imu;
+  if (abandoned) {
+    v.reason = Reason::kTooFewInliers;
+    return v;
+  }
   if (r.status != IeskfResult::Status::kConverged) return v;
 
   // The matches at the converged pose (planes searched again there).
@@ -307,6 +341,10 @@ void RelocalizerConfig::validate() const {
               "reloc.free_space_end_margin_m must be >= 0, got " << free_space_end_margin_m);
   EAROL_CHECK(max_free_space_violation >= 0.0 && max_free_space_violation <= 1.0,
               "reloc.max_free_space_violation must be in [0, 1], got " << max_free_space_violation);
+  EAROL_CHECK(abandon_after_iterations >= 0,
+              "reloc.abandon_after_iterations must be >= 0, got " << abandon_after_iterations);
+  EAROL_CHECK(abandon_inlier_fraction >= 0.0 && abandon_inlier_fraction <= 1.0,
+              "reloc.abandon_inlier_fraction must be in [0, 1], got " << abandon_inlier_fraction);
   EAROL_CHECK(max_registrations >= 1,
               "reloc.max_registrations must be >= 1, got " << max_registrations);
   EAROL_CHECK(std::isfinite(register_score_margin) && register_score_margin >= 0.0,

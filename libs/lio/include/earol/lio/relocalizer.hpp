@@ -21,7 +21,9 @@
 ///  5. registration of the best-scoring starts (at most `max_registrations`, within
 ///     `register_score_margin` of the best score): the LIO's point-to-plane residuals
 ///     (linearize_point_to_plane, EAROL Eq. (9)) in its iterated update (iterated_update, with
-///     a flat prior: Gauss–Newton on the pose);
+///     a flat prior: Gauss–Newton on the pose); one that after `abandon_after_iterations`
+///     still has under `abandon_inlier_fraction` of the inliers the rule needs is stopped
+///     there and counts as failing the inlier check;
 ///  6. verification, the acceptance rule: a registered start passes when all of
 ///       - the registration converged (step below `convergence_eps` within `max_iterations`);
 ///       - at least `min_inliers` points, a fraction `min_inlier_ratio` of the registration
@@ -91,6 +93,11 @@ struct RelocalizerConfig {
   double register_score_margin = 0.25;  ///< only those within this score of the best
 
   int max_iterations = 20;        ///< registration iterations
+  /// From this iteration on, a registration with fewer than `abandon_inlier_fraction` of the
+  /// inliers (all, or on structure) that the acceptance rule needs is stopped and refused
+  /// as too few inliers (0 = never).
+  int abandon_after_iterations = 3;
+  double abandon_inlier_fraction = 0.5;
   double convergence_eps = 1e-3;  ///< converged when every pose step entry is below this [m, rad]
   int num_neighbors = 5;          ///< plane fit neighbours (as the LIO)
   double max_neighbor_dist_m = 1.0;  ///< farthest neighbour [m]
