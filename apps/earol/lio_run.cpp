@@ -52,6 +52,15 @@ std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder) {
   return poses;
 }
 
+std::vector<io::StampedGravity> gravity_estimates(const lio::RunRecorder& recorder) {
+  std::vector<io::StampedGravity> gravity;
+  gravity.reserve(recorder.trajectory().size());
+  for (const lio::StampedBodyPose& p : recorder.trajectory()) {
+    gravity.push_back({p.stamp_s, p.gravity_world});
+  }
+  return gravity;
+}
+
 nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& recorder) {
   const lio::OdometryStats& s = odom.stats();
   nlohmann::json j;
@@ -87,6 +96,7 @@ void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
                        const lio::RunRecorder& recorder) {
   std::filesystem::create_directories(dir);
   io::write_tum(dir + "/trajectory.tum", tum_poses(recorder));
+  io::write_gravity(dir + "/gravity.txt", gravity_estimates(recorder));
   std::vector<Eigen::Vector3f> map;
   for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
   if (!map.empty()) io::write_pcd(dir + "/map.pcd", map);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "earol/core/platform.hpp"
+#include "earol/io/trajectory_eval.hpp"
 #include "earol/io/tum.hpp"
 #include "earol/lio/config.hpp"
 #include "earol/lio/odometry.hpp"
@@ -30,11 +31,15 @@ lio::Config lio_config_for_mode(const VehicleConfig& vehicle, const std::string&
 /// The recorded body trajectory (T_world_body at scan ends) as TUM poses.
 std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder);
 
+/// The odometry's gravity estimate at the same stamps, in the frame of tum_poses() (for
+/// io::evaluate_trajectory's levelled z drift and `earol eval --est-gravity`).
+std::vector<io::StampedGravity> gravity_estimates(const lio::RunRecorder& recorder);
+
 /// The stats.json fields of a run: scans, ms_per_scan_median, ms_per_scan_p99,
 /// degenerate_scans, peak_rss_mb and the odometry's health counters.
 nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& recorder);
 
-/// Writes `dir`/trajectory.tum and, when the global map has points, `dir`/map.pcd (creating
+/// Writes `dir`/trajectory.tum, `dir`/gravity.txt (gravity_estimates()) and, when the global map has points, `dir`/map.pcd (creating
 /// `dir`). Throws earol::Error when a file cannot be written.
 void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
                        const lio::RunRecorder& recorder);

@@ -193,6 +193,159 @@ TEST(TrajectoryEval, BadInputIsAnError) {
   EXPECT_THROW(earol::io::evaluate_trajectory(ref, ref, bad), earol::Error);
 }
 
+// --- Levelled z drift (issue 20) ---------------------------------------------------------
+
+using earol::io::StampedGravity;
+
+/// Horizontal-axis rotation by `angle` about the unit axis (cos a, sin a, 0).
+Eigen::Matrix3d tilt(double angle, double axis_heading) {
+  return Eigen::AngleAxisd(angle, Eigen::Vector3d(std::cos(axis_heading), std::sin(axis_heading), 0))
+      .toRotationMatrix();
+}
+
+/// A flight as a recording makes it: 2 s at rest at (1, −2, 0.1), then 60 s along a weaving
+/// path that climbs to 1.5 m, yaw turning; 10 Hz poses from t = 100 s.
+std::vector<TumPose> resting_flight() {
+  std::vector<TumPose> ref;
+  for (int i = 0; i <= 620; ++i) {
+    const double t = 0.1 * i;
+    const double s = std::max(0.0, t - 2.0);
+    const Eigen::Vector3d p(1.0 + s, -2.0 + 3.0 * std::sin(0.1 * s), 0.1 + 1.5 * std::min(1.0, s / 5.0));
+    ref.push_back(pose(100.0 + t, p, 0.3 + 0.02 * s));
+  }
+  return ref;
+}
+
+/// Height error injected into the estimate at time t since the start: none at rest, then a
+/// slow bump with its largest magnitude, 0.0375 m, at t = 32 s.
+double injected_dz(double t) {
+  const double s = std::max(0.0, t - 2.0);
+  return 0.0375 * std::sin(kPi * s / 60.0);
+}
+
+TEST(TrajectoryEval, LevelledZDriftOfATiltedOffsetCopyIsTheInjectedHeightError) {
+  // The estimate is the ground truth with a known height error, seen from a frame tilted by
+  // 2.5° (about a horizontal axis at 35°), turned by 50° in yaw and shifted: the frame
+  // FAST-LIO2 outputs (its first IMU frame). Its gravity estimate is the true gravity in that
+  // frame. Levelled by it and aligned after the 2 s rest, what remains is the injected error.
+  const std::vector<TumPose> ref = resting_flight();
+  const Eigen::Matrix3d R_off =
+      Eigen::AngleAxisd(50.0 * kPi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+      tilt(2.5 * kPi / 180.0, 35.0 * kPi / 180.0);
+  const Eigen::Vector3d t_off(4.0, 5.0, -6.0);
+  std::vector<TumPose> est;
+  std::vector<StampedGravity> gravity;
+  double expected = 0.0;
+  for (const TumPose& r : ref) {
+    const double t = r.stamp_s - 100.0;
+    TumPose e = r;
+    e.T.translation().z() += injected_dz(t);
+    e.T.linear() = R_off * r.T.linear();
+    e.T.translation() = R_off * e.T.translation() + t_off;
+    est.push_back(e);
+    gravity.push_back({r.stamp_s, R_off * Eigen::Vector3d(0, 0, -9.79)});
+    if (t >= 2.0 - 1e-9) expected = std::max(expected, std::abs(injected_dz(t)));
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref, {}, gravity);
+  EXPECT_NEAR(r.levelled_alignment_stamp_s, 102.0, 1e-9);
+  EXPECT_NEAR(expected, 0.0375, 1e-4);
+  EXPECT_NEAR(r.z_drift_max_m_levelled, expected, 1e-9);
+  // Not levelled, the 2.5° tilt over the 60 m path is metres of height.
+  EXPECT_GT(r.z_drift_max_m, 1.0);
+  // Without its gravity the same estimate reads as tilted: the metric sees it.
+  EXPECT_GT(earol::io::evaluate_trajectory(est, ref).z_drift_max_m_levelled, 1.0);
+}
+
+TEST(TrajectoryEval, LevelledZDriftFollowsATimeVaryingGravityEstimate) {
+  // An output frame whose tilt wanders with time (0 → 1.5° → 0.5°, axis turning), levelled
+  // about the resting position, as earol levels its map frame by its current gravity estimate:
+  // p_est = R(t)(p_true − p_rest) + p_rest. Each pose levelled by its own gravity gives the
+  // injected height error back; levelling every pose by the first gravity does not.
+  const std::vector<TumPose> ref = resting_flight();
+  const Eigen::Vector3d p_rest = ref.front().T.translation();
+  std::vector<TumPose> est;
+  std::vector<StampedGravity> gravity;
+  double expected = 0.0;
+  for (const TumPose& r : ref) {
+    const double t = r.stamp_s - 100.0;
+    const Eigen::Matrix3d R =
+        tilt((1.5 * std::sin(kPi * t / 40.0) + 0.5 * t / 62.0) * kPi / 180.0, 0.02 * t);
+    TumPose e = r;
+    e.T.translation().z() += injected_dz(t);
+    e.T.linear() = R * r.T.linear();
+    e.T.translation() = R * (e.T.translation() - p_rest) + p_rest;
+    est.push_back(e);
+    gravity.push_back({r.stamp_s + 0.002, R * Eigen::Vector3d(0, 0, -9.81)});
+    if (t >= 2.0 - 1e-9) expected = std::max(expected, std::abs(injected_dz(t)));
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref, {}, gravity);
+  EXPECT_NEAR(r.z_drift_max_m_levelled, expected, 1e-9);
+  EXPECT_GT(r.z_drift_max_m, 0.3);
+  std::vector<StampedGravity> fixed = gravity;
+  for (StampedGravity& g : fixed) g.gravity = gravity.front().gravity;
+  EXPECT_GT(earol::io::evaluate_trajectory(est, ref, {}, fixed).z_drift_max_m_levelled, 0.3);
+}
+
+TEST(TrajectoryEval, LevelledZDriftAlignsAfterTheRest) {
+  // A height offset that exists only during the rest (the estimate settles) is not drift:
+  // with rest_s = 2 it is aligned away, with rest_s = 0 it counts in full.
+  std::vector<TumPose> ref = resting_flight(), est = ref;
+  for (TumPose& e : est) {
+    if (e.stamp_s < 101.95) e.T.translation().z() -= 0.05;
+  }
+  EXPECT_NEAR(earol::io::evaluate_trajectory(est, ref).z_drift_max_m_levelled, 0.0, 1e-12);
+  EvalConfig no_rest;
+  no_rest.rest_s = 0.0;
+  const auto r = earol::io::evaluate_trajectory(est, ref, no_rest);
+  EXPECT_NEAR(r.levelled_alignment_stamp_s, 100.0, 1e-12);
+  EXPECT_NEAR(r.z_drift_max_m_levelled, 0.05, 1e-12);
+  // Counted from a later stream start, the alignment moves with it.
+  EvalConfig later;
+  later.reference_start_s = 109.95;
+  EXPECT_NEAR(earol::io::evaluate_trajectory(est, ref, later).levelled_alignment_stamp_s, 112.0, 1e-9);
+}
+
+TEST(TrajectoryEval, LevellingRotationTakesGravityToMinusZWithoutYaw) {
+  for (const Eigen::Vector3d& g : {Eigen::Vector3d(0.3, -0.2, -9.7), Eigen::Vector3d(0, 0, -1),
+                                  Eigen::Vector3d(2.0, 1.0, -0.5)}) {
+    const Eigen::Matrix3d R = earol::io::levelling_rotation(g);
+    EXPECT_LT((R * g.normalized() - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+    // Its axis is horizontal: the axis (the eigenvector of eigenvalue 1) has no z.
+    const Eigen::AngleAxisd aa(R);
+    if (aa.angle() > 1e-9) {
+      EXPECT_NEAR(aa.axis().z(), 0.0, 1e-12);
+    }
+  }
+  EXPECT_THROW(earol::io::levelling_rotation(Eigen::Vector3d(0, 0, 9.8)), earol::Error);
+  EXPECT_THROW(earol::io::levelling_rotation(Eigen::Vector3d::Zero()), earol::Error);
+  EXPECT_THROW(earol::io::levelling_rotation(Eigen::Vector3d(std::nan(""), 0, -9.8)), earol::Error);
+}
+
+TEST(TrajectoryEval, GravityFilesRoundTripAndBadOnesAreErrors) {
+  const std::vector<StampedGravity> g = {{1000.1, {0.01, -0.02, -9.81}}, {1000.2, {0.0, 0.1 / 3.0, -9.8}}};
+  const auto back = earol::io::parse_gravity(earol::io::format_gravity(g), "text");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].stamp_s, g[1].stamp_s);
+  EXPECT_EQ(back[1].gravity, g[1].gravity);
+  EXPECT_EQ(earol::io::parse_gravity("# c\n\n1 0 0 -9.8\n", "x").size(), 1u);
+  for (const char* bad : {"1 0 0\n", "1 0 0 -9.8 5\n", "1 0 0 0\n", "2 0 0 -9.8\n1 0 0 -9.8\n",
+                          "1 nan 0 -9.8\n", "a b c d\n"}) {
+    EXPECT_THROW(earol::io::parse_gravity(bad, "bad.txt"), earol::Error) << bad;
+  }
+  try {
+    earol::io::parse_gravity("1 0 0 -9.8\n1 0 0 -9.8\n", "g.txt");
+    ADD_FAILURE() << "expected an error";
+  } catch (const earol::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("g.txt:2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(earol::io::read_gravity("/nonexistent/gravity.txt"), earol::Error);
+  // A pose without a gravity stamp near it is an error, not a silent fallback.
+  const std::vector<TumPose> ref = resting_flight();
+  const std::vector<StampedGravity> early = {{100.0, {0, 0, -9.8}}};
+  EXPECT_THROW(earol::io::evaluate_trajectory(ref, ref, {}, early), earol::Error);
+}
+
 }  // namespace
 
 namespace {
@@ -269,6 +422,13 @@ void check_selector_matches_full_association(std::uint32_t seed, int lead) {
   EXPECT_EQ(a.z_drift_max_m, b.z_drift_max_m);
   EXPECT_EQ(a.rpe_trans_pct, b.rpe_trans_pct);
   EXPECT_EQ(a.rpe_rot_deg_per_m, b.rpe_rot_deg_per_m);
+  // The levelled z drift counts the rest from the reference's start: the selector's first
+  // kept pose is later, so the stream's first stamp is passed in.
+  EvalConfig from_start;
+  from_start.reference_start_s = ref.front().stamp_s;
+  const auto c = earol::io::evaluate_trajectory(est_unique, kept, from_start);
+  EXPECT_EQ(a.z_drift_max_m_levelled, c.z_drift_max_m_levelled);
+  EXPECT_EQ(a.levelled_alignment_stamp_s, c.levelled_alignment_stamp_s);
 }
 
 TEST(ReferenceSelector, KeepsExactlyWhatTheFullAssociationPairs) {

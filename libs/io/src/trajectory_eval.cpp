@@ -4,6 +4,10 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
@@ -15,6 +19,8 @@ void EvalConfig::validate() const {
               "eval: max_dt_s must be positive, got " << max_dt_s);
   EAROL_CHECK(std::isfinite(segment_m) && segment_m > 0.0,
               "eval: segment_m must be positive, got " << segment_m);
+  EAROL_CHECK(std::isfinite(rest_s) && rest_s >= 0.0, "eval: rest_s must be >= 0, got " << rest_s);
+  EAROL_CHECK(!std::isinf(reference_start_s), "eval: reference_start_s must be finite or NaN");
 }
 
 namespace {
@@ -37,7 +43,87 @@ double yaw_of(const Eigen::Matrix3d& R) {
 
 double rotation_angle_rad(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle(); }
 
+/// Index of the gravity stamp nearest to t (gravity sorted, not empty).
+std::size_t nearest_gravity(const std::vector<StampedGravity>& gravity, double t) {
+  const auto it = std::lower_bound(gravity.begin(), gravity.end(), t,
+                                   [](const StampedGravity& g, double s) { return g.stamp_s < s; });
+  if (it == gravity.end()) return gravity.size() - 1;
+  const std::size_t k = static_cast<std::size_t>(it - gravity.begin());
+  if (k > 0 && std::abs(gravity[k - 1].stamp_s - t) <= std::abs(gravity[k].stamp_s - t)) return k - 1;
+  return k;
+}
+
 }  // namespace
+
+Eigen::Matrix3d levelling_rotation(const Eigen::Vector3d& gravity) {
+  const double norm = gravity.norm();
+  EAROL_CHECK(gravity.allFinite() && norm > 0.0,
+              "levelling: gravity must be finite and non-zero, got " << gravity.transpose());
+  const Eigen::Vector3d down = gravity / norm;
+  const Eigen::Vector3d axis = down.cross(-Eigen::Vector3d::UnitZ());
+  const double s = axis.norm();
+  const double c = -down.z();
+  EAROL_CHECK(s > 1e-12 || c > 0.0,
+              "levelling: gravity points up (" << gravity.transpose() << "): no unique levelling");
+  if (s <= 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(std::atan2(s, c), axis / s).toRotationMatrix();
+}
+
+std::vector<StampedGravity> parse_gravity(const std::string& text, const std::string& origin) {
+  std::vector<StampedGravity> out;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream fields(line);
+    StampedGravity g;
+    std::string extra;
+    const bool ok = static_cast<bool>(fields >> g.stamp_s >> g.gravity.x() >> g.gravity.y() >>
+                                      g.gravity.z()) &&
+                    !(fields >> extra);
+    EAROL_CHECK(ok, origin << ":" << line_no << ": expected 't gx gy gz', got '" << line << "'");
+    EAROL_CHECK(std::isfinite(g.stamp_s) && g.gravity.allFinite() && g.gravity.norm() > 0.0,
+                origin << ":" << line_no << ": gravity must be finite and non-zero");
+    EAROL_CHECK(out.empty() || g.stamp_s > out.back().stamp_s,
+                origin << ":" << line_no << ": stamp " << g.stamp_s << " s does not follow "
+                       << out.back().stamp_s << " s");
+    out.push_back(g);
+  }
+  return out;
+}
+
+std::vector<StampedGravity> read_gravity(const std::string& path) {
+  std::ifstream in(path);
+  EAROL_CHECK(in.good(), "cannot open gravity file '" << path << "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_gravity(text.str(), path);
+}
+
+std::string format_gravity(const std::vector<StampedGravity>& gravity) {
+  std::ostringstream out;
+  out << "# t gx gy gz: gravity estimate in the trajectory's frame [s, m/s^2]\n";
+  out << std::setprecision(17);
+  for (const StampedGravity& g : gravity) {
+    EAROL_CHECK(std::isfinite(g.stamp_s) && g.gravity.allFinite(),
+                "gravity at " << g.stamp_s << " s is not finite");
+    out << g.stamp_s << ' ' << g.gravity.x() << ' ' << g.gravity.y() << ' ' << g.gravity.z()
+        << '\n';
+  }
+  return out.str();
+}
+
+void write_gravity(const std::string& path, const std::vector<StampedGravity>& gravity) {
+  const std::string text = format_gravity(gravity);
+  std::ofstream out(path);
+  EAROL_CHECK(out.good(), "cannot write gravity file '" << path << "'");
+  out << text;
+  out.flush();
+  EAROL_CHECK(out.good(), "writing gravity file '" << path << "' failed");
+}
 
 std::vector<std::pair<std::size_t, std::size_t>> associate_poses(const std::vector<TumPose>& est,
                                                                  const std::vector<TumPose>& ref,
@@ -159,10 +245,19 @@ Eigen::Isometry3d umeyama_se3(const std::vector<Eigen::Vector3d>& est,
 }
 
 EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vector<TumPose>& ref,
-                               const EvalConfig& config) {
+                               const EvalConfig& config,
+                               const std::vector<StampedGravity>& est_gravity) {
   config.validate();
   check_trajectory(est, "estimated");
   check_trajectory(ref, "reference");
+  for (std::size_t i = 0; i < est_gravity.size(); ++i) {
+    EAROL_CHECK(std::isfinite(est_gravity[i].stamp_s) && est_gravity[i].gravity.allFinite() &&
+                    est_gravity[i].gravity.norm() > 0.0,
+                "eval: gravity " << i << " is not finite or zero");
+    EAROL_CHECK(i == 0 || est_gravity[i].stamp_s > est_gravity[i - 1].stamp_s,
+                "eval: gravity stamps must increase, " << i << " at " << est_gravity[i].stamp_s
+                                                      << " s");
+  }
   const auto pairs = associate_poses(est, ref, config.max_dt_s);
   EAROL_CHECK(pairs.size() >= 2,
               "eval: only " << pairs.size() << " pose(s) match within " << config.max_dt_s
@@ -203,6 +298,35 @@ EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vecto
   for (std::size_t k = 0; k < n; ++k) {
     const Eigen::Vector3d p_aligned = R_yaw * (p_est[k] - p_est[0]) + p_ref[0];
     result.z_drift_max_m = std::max(result.z_drift_max_m, std::abs(p_aligned.z() - p_ref[k].z()));
+  }
+
+  // Levelled z drift (issue 20): every estimated pose levelled by the estimator's own gravity
+  // at that pose, about the alignment pose's position, then aligned in position and yaw at
+  // the first matched pose after the resting start. An estimator whose frame is the tilted
+  // first IMU frame and one that outputs a levelled frame are then measured alike.
+  const double t_start =
+      std::isnan(config.reference_start_s) ? ref.front().stamp_s : config.reference_start_s;
+  std::size_t k0 = 0;
+  while (k0 + 1 < n && ref[pairs[k0].second].stamp_s < t_start + config.rest_s) ++k0;
+  result.levelled_alignment_stamp_s = est[pairs[k0].first].stamp_s;
+  std::vector<Eigen::Matrix3d> R_level(n, Eigen::Matrix3d::Identity());
+  if (!est_gravity.empty()) {
+    for (std::size_t k = k0; k < n; ++k) {
+      const double t = est[pairs[k].first].stamp_s;
+      const StampedGravity& g = est_gravity[nearest_gravity(est_gravity, t)];
+      EAROL_CHECK(std::abs(g.stamp_s - t) <= config.max_dt_s,
+                  "eval: no gravity estimate within " << config.max_dt_s << " s of the pose at " << t
+                                                      << " s (nearest " << g.stamp_s << " s)");
+      R_level[k] = levelling_rotation(g.gravity);
+    }
+  }
+  const double dyaw_level = yaw_of(T_ref[k0].linear()) - yaw_of(R_level[k0] * T_est[k0].linear());
+  const Eigen::Matrix3d R_yaw_level =
+      Eigen::AngleAxisd(dyaw_level, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (std::size_t k = k0; k < n; ++k) {
+    const Eigen::Vector3d p_aligned = R_yaw_level * R_level[k] * (p_est[k] - p_est[k0]) + p_ref[k0];
+    result.z_drift_max_m_levelled =
+        std::max(result.z_drift_max_m_levelled, std::abs(p_aligned.z() - p_ref[k].z()));
   }
 
   // RPE: every matched pose starts a segment ending at the first pose ≥ segment_m further along

@@ -2,12 +2,15 @@
 /// \file
 /// Trajectory accuracy as `earol eval` reports it (DESIGN.md, "Command-line and file
 /// contracts"): timestamp association, ATE after SE(3) Umeyama alignment, z drift after a
-/// first-pose position+yaw alignment, RPE over travelled-distance segments. Eigen only.
+/// first-pose position+yaw alignment, the same levelled by the estimator's own gravity
+/// estimate after the resting start, RPE over travelled-distance segments. Eigen only.
 
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -19,6 +22,12 @@ namespace earol::io {
 struct EvalConfig {
   double max_dt_s = 0.01;   ///< association tolerance between est and ref stamps [s]
   double segment_m = 10.0;  ///< RPE segment length in travelled reference distance [m]
+  /// The levelled z drift aligns at the first matched pose at least this long after the
+  /// reference's start: the resting start of a recording (sim::RecordConfig::rest_s) [s].
+  double rest_s = 2.0;
+  /// Stamp the rest is counted from [s]; NaN: the first reference stamp. A caller that passes
+  /// only part of the reference (io::ReferenceSelector) sets the stream's first stamp here.
+  double reference_start_s = std::numeric_limits<double>::quiet_NaN();
   void validate() const;
 };
 
@@ -29,6 +38,13 @@ struct EvalResult {
   double ate_max_m = 0.0;         ///< max position error after the same alignment [m]
   double ate_mean_m = 0.0;        ///< mean position error after the same alignment [m]
   double z_drift_max_m = 0.0;  ///< max |z_est − z_ref| after first-pose position+yaw alignment [m]
+  /// max |Δz| with every estimated pose levelled by the estimator's own gravity estimate at
+  /// that pose (the rotation about a horizontal axis that takes it to −z), aligned in
+  /// position and yaw at the first matched pose after the rest, over that pose and the later
+  /// ones [m]. The vertical drift of an estimator whose output frame is not levelled (FAST-LIO2
+  /// keeps the first IMU frame) measured the same way as one whose output is.
+  double z_drift_max_m_levelled = 0.0;
+  double levelled_alignment_stamp_s = 0.0;  ///< stamp of that alignment pose [s]
   double rpe_trans_pct = 0.0;      ///< mean segment translation error / segment length [%]
   double rpe_rot_deg_per_m = 0.0;  ///< mean segment rotation error / segment length [deg/m]
   std::size_t rpe_segments = 0;    ///< segments that entered the RPE (0: path shorter than one)
@@ -36,6 +52,29 @@ struct EvalResult {
   double duration_s = 0.0;         ///< time span of the matched poses [s]
   Eigen::Isometry3d T_ref_est = Eigen::Isometry3d::Identity();  ///< the Umeyama alignment
 };
+
+/// The gravity vector an estimator holds in its own output frame at a stamp [m/s²].
+struct StampedGravity {
+  double stamp_s = 0.0;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
+};
+
+/// Reads a gravity file: one `t gx gy gz` line per stamp (the frame of the TUM file it goes
+/// with), `#` comments and blank lines allowed, stamps increasing. Throws earol::Error naming
+/// the file and line for a missing file, a malformed line, a non-finite or zero vector, or
+/// stamps that do not increase.
+std::vector<StampedGravity> read_gravity(const std::string& path);
+/// Parses gravity text; `origin` names the source in error messages.
+std::vector<StampedGravity> parse_gravity(const std::string& text, const std::string& origin);
+/// The text read_gravity() reads, full double precision.
+std::string format_gravity(const std::vector<StampedGravity>& gravity);
+/// Writes format_gravity() to `path`. Throws earol::Error when the file cannot be written.
+void write_gravity(const std::string& path, const std::vector<StampedGravity>& gravity);
+
+/// The rotation about a horizontal axis that takes the direction of `gravity` to −z (the
+/// smallest one; it leaves the heading of a vector in the plane of gravity and z unchanged).
+/// Throws earol::Error for a zero or non-finite vector and for gravity pointing up.
+Eigen::Matrix3d levelling_rotation(const Eigen::Vector3d& gravity);
 
 /// Index pairs (est, ref): each estimated pose with the reference pose nearest in time, when
 /// within `max_dt_s`; each reference pose used at most once. Both inputs must be sorted.
@@ -88,9 +127,13 @@ class ReferenceSelector {
 Eigen::Isometry3d umeyama_se3(const std::vector<Eigen::Vector3d>& est,
                               const std::vector<Eigen::Vector3d>& ref);
 
-/// All metrics. Throws earol::Error when fewer than 2 poses match or an input is empty,
-/// unsorted or not finite.
+/// All metrics. `est_gravity` is the estimator's gravity in the frame of `est`, each matched
+/// pose takes the one nearest in time (within config.max_dt_s); empty: the estimate is
+/// already levelled (gravity along −z, as earol's outputs are). Throws earol::Error when
+/// fewer than 2 poses match, an input is empty, unsorted or not finite, or a matched pose has
+/// no gravity stamp near it.
 EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vector<TumPose>& ref,
-                               const EvalConfig& config = {});
+                               const EvalConfig& config = {},
+                               const std::vector<StampedGravity>& est_gravity = {});
 
 }  // namespace earol::io

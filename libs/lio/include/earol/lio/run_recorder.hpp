@@ -16,6 +16,8 @@ namespace earol::lio {
 struct StampedBodyPose {
   double stamp_s = 0.0;
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  /// The odometry's gravity estimate in the same world frame [m/s²] (levelled: about −z).
+  Eigen::Vector3d gravity_world = Eigen::Vector3d(0.0, 0.0, -9.81);
 };
 
 class RunRecorder {
@@ -29,7 +31,7 @@ class RunRecorder {
     ms_per_scan_.push_back(r.process_ms);
     if (r.status == ScanResult::Status::kUpdated ||
         r.status == ScanResult::Status::kMapInitialised) {
-      trajectory_.push_back({r.stamp_s, s.T_world_body});
+      trajectory_.push_back({r.stamp_s, s.T_world_body, s.gravity_world});
     }
     if (!s.T_world_body.matrix().allFinite() || !s.covariance.allFinite()) diverged_ = true;
     max_position_std_m_ =
