@@ -137,8 +137,7 @@ io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int
   io::EvalConfig eval_config;
   eval_config.rest_s = rcfg.rest_s;
   eval_config.reference_start_s = gt_first_s;
-  const io::EvalResult ev =
-      io::evaluate_trajectory(est, ref.finish(), eval_config, gravity_estimates(rec));
+  const io::EvalResult ev = evaluate_lio_run(rec, ref.finish(), eval_config);
   j = lio_stats_json(odom, rec);
   j["laps"] = laps;
   j["lap_duration_s"] = lap.duration_s();
@@ -312,11 +311,11 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         write_json(with_mode(o->json, modes.front()), j);
         const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
         std::printf("%s %s %s seed %llu, %d laps (%.0f s): ate_rmse %.3f m, z_drift_max %.3f m, "
-                    "z_drift_max_m_levelled %.3f m, rss first/last lap end %.1f/%.1f MB, peak %.1f MB\n",
+                    "z_drift_max_m_levelled %.3f m (last gravity %.3f m), rss first/last lap end %.1f/%.1f MB, peak %.1f MB\n",
                     o->world.c_str(), o->mount.c_str(), modes.front().c_str(),
                     static_cast<unsigned long long>(o->seed), o->laps,
                     j["sim_duration_s"].get<double>(), ev.ate_rmse_m, ev.z_drift_max_m,
-                    ev.z_drift_max_m_levelled,
+                    ev.z_drift_max_m_levelled, ev.z_drift_max_m_levelled_final,
                     num(j["rss_mb_first_lap_end"]), num(j["rss_mb_last_lap_end"]),
                     j["peak_rss_mb"].get<double>());
         return kExitOk;
@@ -360,8 +359,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
                                                       << " poses: nothing to evaluate");
         io::EvalConfig eval_config;
         eval_config.rest_s = rcfg.rest_s;
-        const io::EvalResult ev =
-            io::evaluate_trajectory(est, ref, eval_config, gravity_estimates(rec));
+        const io::EvalResult ev = evaluate_lio_run(rec, ref, eval_config);
 
         nlohmann::json j = lio_stats_json(odom, rec);
         describe_run(j, ev, mode);
@@ -383,12 +381,12 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         const std::filesystem::path json_dir = std::filesystem::path(json_path).parent_path();
         if (!json_dir.empty()) std::filesystem::create_directories(json_dir);
         write_json(json_path, j);
-        std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, levelled %.3f m, "
+        std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, levelled %.3f m (by the last gravity %.3f m), "
                     "rpe %.2f %%, "
                     "%.2f ms/scan median, %d degenerate scans\n",
                     o->world.c_str(), o->mount.c_str(), mode.c_str(),
                     static_cast<unsigned long long>(o->seed), ev.ate_rmse_m, ev.z_drift_max_m,
-                    ev.z_drift_max_m_levelled, ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
+                    ev.z_drift_max_m_levelled, ev.z_drift_max_m_levelled_final, ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
       }
       return kExitOk;
     };

@@ -25,7 +25,7 @@ void add_eval_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--ref", opt->ref, "reference trajectory (TUM)")->required();
   cmd->add_option("--est-gravity", opt->est_gravity,
                   "the estimator's gravity in the frame of --est ('t gx gy gz' lines; earol lio "
-                  "writes gravity.txt) for z_drift_max_m_levelled; default: --est is levelled");
+                  "writes trajectory_map.tum and its gravity_map.txt) for z_drift_max_m_levelled; default: --est is levelled");
   cmd->add_option("--rest-s", opt->config.rest_s,
                   "resting start after the reference's first stamp: the levelled z drift aligns "
                   "at the first pose after it [s]")
@@ -46,10 +46,11 @@ void add_eval_command(CLI::App& app, CommandRunner& runner) {
       const io::EvalResult r = io::evaluate_trajectory(est, ref, opt->config, gravity);
       std::printf(
           "matched %zu poses over %.1f s, %.1f m: ATE rmse %.4f m (max %.4f m), z drift max "
-          "%.4f m (levelled, from %.1f s: %.4f m), RPE %.3f %% / %.4f deg/m (%zu segments of "
+          "%.4f m (levelled, from %.1f s: %.4f m, by the last gravity %.4f m), RPE %.3f %% / %.4f deg/m (%zu segments of "
           "%.0f m)\n",
           r.matched_poses, r.duration_s, r.ref_length_m, r.ate_rmse_m, r.ate_max_m, r.z_drift_max_m,
-          r.levelled_alignment_stamp_s, r.z_drift_max_m_levelled, r.rpe_trans_pct, r.rpe_rot_deg_per_m, r.rpe_segments, opt->config.segment_m);
+          r.levelled_alignment_stamp_s, r.z_drift_max_m_levelled, r.z_drift_max_m_levelled_final,
+          r.rpe_trans_pct, r.rpe_rot_deg_per_m, r.rpe_segments, opt->config.segment_m);
       if (!opt->json.empty()) {
         nlohmann::json j = eval_json(r);
         j["est"] = opt->est;

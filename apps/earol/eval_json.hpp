@@ -17,6 +17,7 @@ inline nlohmann::json eval_json(const io::EvalResult& r) {
   j["ate_mean_m"] = r.ate_mean_m;
   j["z_drift_max_m"] = r.z_drift_max_m;
   j["z_drift_max_m_levelled"] = r.z_drift_max_m_levelled;
+  j["z_drift_max_m_levelled_final"] = r.z_drift_max_m_levelled_final;
   j["levelled_alignment_stamp_s"] = r.levelled_alignment_stamp_s;
   j["rpe_trans_pct"] = r.rpe_trans_pct;
   j["rpe_rot_deg_per_m"] = r.rpe_rot_deg_per_m;

@@ -52,13 +52,29 @@ std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder) {
   return poses;
 }
 
-std::vector<io::StampedGravity> gravity_estimates(const lio::RunRecorder& recorder) {
+std::vector<io::TumPose> map_frame_poses(const lio::RunRecorder& recorder) {
+  std::vector<io::TumPose> poses;
+  poses.reserve(recorder.trajectory().size());
+  for (const lio::StampedBodyPose& p : recorder.trajectory()) poses.push_back({p.stamp_s, p.T_map_body()});
+  return poses;
+}
+
+std::vector<io::StampedGravity> map_frame_gravity(const lio::RunRecorder& recorder) {
   std::vector<io::StampedGravity> gravity;
   gravity.reserve(recorder.trajectory().size());
-  for (const lio::StampedBodyPose& p : recorder.trajectory()) {
-    gravity.push_back({p.stamp_s, p.gravity_world});
-  }
+  for (const lio::StampedBodyPose& p : recorder.trajectory()) gravity.push_back({p.stamp_s, p.gravity_map()});
   return gravity;
+}
+
+io::EvalResult evaluate_lio_run(const lio::RunRecorder& recorder,
+                                const std::vector<io::TumPose>& reference,
+                                const io::EvalConfig& config) {
+  io::EvalResult ev = io::evaluate_trajectory(tum_poses(recorder), reference, config);
+  const io::EvalResult in_map = io::evaluate_trajectory(map_frame_poses(recorder), reference, config,
+                                                        map_frame_gravity(recorder));
+  ev.z_drift_max_m_levelled = in_map.z_drift_max_m_levelled;
+  ev.z_drift_max_m_levelled_final = in_map.z_drift_max_m_levelled_final;
+  return ev;
 }
 
 nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& recorder) {
@@ -96,7 +112,8 @@ void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
                        const lio::RunRecorder& recorder) {
   std::filesystem::create_directories(dir);
   io::write_tum(dir + "/trajectory.tum", tum_poses(recorder));
-  io::write_gravity(dir + "/gravity.txt", gravity_estimates(recorder));
+  io::write_tum(dir + "/trajectory_map.tum", map_frame_poses(recorder));
+  io::write_gravity(dir + "/gravity_map.txt", map_frame_gravity(recorder));
   std::vector<Eigen::Vector3f> map;
   for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
   if (!map.empty()) io::write_pcd(dir + "/map.pcd", map);

@@ -31,15 +31,26 @@ lio::Config lio_config_for_mode(const VehicleConfig& vehicle, const std::string&
 /// The recorded body trajectory (T_world_body at scan ends) as TUM poses.
 std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder);
 
-/// The odometry's gravity estimate at the same stamps, in the frame of tum_poses() (for
-/// io::evaluate_trajectory's levelled z drift and `earol eval --est-gravity`).
-std::vector<io::StampedGravity> gravity_estimates(const lio::RunRecorder& recorder);
+/// The same poses in the filter's own map frame, before the levelling by the current gravity
+/// estimate (lio::Odometry::T_world_map()): the frame FAST-LIO2 outputs.
+std::vector<io::TumPose> map_frame_poses(const lio::RunRecorder& recorder);
+
+/// The odometry's gravity estimate at the same stamps in the map frame of map_frame_poses()
+/// (io::evaluate_trajectory's levelled z drifts, `earol eval --est-gravity`).
+std::vector<io::StampedGravity> map_frame_gravity(const lio::RunRecorder& recorder);
+
+/// evaluate_trajectory() of the output trajectory, with the levelled z drifts of the
+/// map-frame poses levelled by the odometry's own gravity (per pose and by the last one).
+io::EvalResult evaluate_lio_run(const lio::RunRecorder& recorder,
+                                const std::vector<io::TumPose>& reference,
+                                const io::EvalConfig& config);
 
 /// The stats.json fields of a run: scans, ms_per_scan_median, ms_per_scan_p99,
 /// degenerate_scans, peak_rss_mb and the odometry's health counters.
 nlohmann::json lio_stats_json(const lio::Odometry& odom, const lio::RunRecorder& recorder);
 
-/// Writes `dir`/trajectory.tum, `dir`/gravity.txt (gravity_estimates()) and, when the global map has points, `dir`/map.pcd (creating
+/// Writes `dir`/trajectory.tum, `dir`/trajectory_map.tum with `dir`/gravity_map.txt
+/// (map_frame_poses(), map_frame_gravity()) and, when the global map has points, `dir`/map.pcd (creating
 /// `dir`). Throws earol::Error when a file cannot be written.
 void write_lio_outputs(const std::string& dir, const lio::Odometry& odom,
                        const lio::RunRecorder& recorder);

@@ -250,6 +250,7 @@ TEST(TrajectoryEval, LevelledZDriftOfATiltedOffsetCopyIsTheInjectedHeightError) 
   EXPECT_NEAR(r.levelled_alignment_stamp_s, 102.0, 1e-9);
   EXPECT_NEAR(expected, 0.0375, 1e-4);
   EXPECT_NEAR(r.z_drift_max_m_levelled, expected, 1e-9);
+  EXPECT_NEAR(r.z_drift_max_m_levelled_final, expected, 1e-9);  // one tilt throughout
   // Not levelled, the 2.5° tilt over the 60 m path is metres of height.
   EXPECT_GT(r.z_drift_max_m, 1.0);
   // Without its gravity the same estimate reads as tilted: the metric sees it.
@@ -284,6 +285,41 @@ TEST(TrajectoryEval, LevelledZDriftFollowsATimeVaryingGravityEstimate) {
   std::vector<StampedGravity> fixed = gravity;
   for (StampedGravity& g : fixed) g.gravity = gravity.front().gravity;
   EXPECT_GT(earol::io::evaluate_trajectory(est, ref, {}, fixed).z_drift_max_m_levelled, 0.3);
+}
+
+TEST(TrajectoryEval, LevelledByTheLastGravityMeasuresTheMapFrame) {
+  // The case the two levelled figures tell apart: a map frame tilted by a fixed 0.15° (the
+  // turn-on accelerometer bias read as tilt at rest) in which the poses are exact but for the
+  // injected height error, and a gravity estimate that starts at the rest's wrong vertical and
+  // finds the true one at t = 30 s (a yaw turn). Levelled by the last gravity, only the injected
+  // error is left; levelled pose by pose, the 0.15° before the turn counts over the first leg.
+  const std::vector<TumPose> ref = resting_flight();
+  const Eigen::Vector3d p_rest = ref.front().T.translation();
+  const Eigen::Matrix3d R_map = tilt(0.15 * kPi / 180.0, -1.2);
+  std::vector<TumPose> est;
+  std::vector<StampedGravity> gravity;
+  // Brute force: each pose's height error with the levelling it gets (yaw alignment leaves z).
+  double expected = 0.0, expected_per_pose = 0.0;
+  for (const TumPose& r : ref) {
+    const double t = r.stamp_s - 100.0;
+    TumPose e = r;
+    e.T.translation().z() += injected_dz(t);
+    e.T.linear() = R_map * r.T.linear();
+    e.T.translation() = R_map * (e.T.translation() - p_rest) + p_rest;
+    est.push_back(e);
+    const Eigen::Matrix3d R_believed = t < 30.0 ? Eigen::Matrix3d::Identity() : R_map;
+    gravity.push_back({r.stamp_s, R_believed * Eigen::Vector3d(0, 0, -9.81)});
+    if (t >= 2.0 - 1e-9) {
+      expected = std::max(expected, std::abs(injected_dz(t)));
+      const double z_levelled = (R_believed.transpose() * (e.T.translation() - p_rest)).z();
+      expected_per_pose =
+          std::max(expected_per_pose, std::abs(z_levelled - (r.T.translation() - p_rest).z()));
+    }
+  }
+  const auto r = earol::io::evaluate_trajectory(est, ref, {}, gravity);
+  EXPECT_NEAR(r.z_drift_max_m_levelled_final, expected, 1e-9);
+  EXPECT_NEAR(r.z_drift_max_m_levelled, expected_per_pose, 1e-9);
+  EXPECT_GT(r.z_drift_max_m_levelled, expected + 0.02);
 }
 
 TEST(TrajectoryEval, LevelledZDriftAlignsAfterTheRest) {

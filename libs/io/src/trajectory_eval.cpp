@@ -328,6 +328,16 @@ EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vecto
     result.z_drift_max_m_levelled =
         std::max(result.z_drift_max_m_levelled, std::abs(p_aligned.z() - p_ref[k].z()));
   }
+  // Every pose levelled by the last gravity estimate (one rotation for the whole trajectory).
+  const Eigen::Matrix3d& R_final = R_level[n - 1];
+  const double dyaw_final = yaw_of(T_ref[k0].linear()) - yaw_of(R_final * T_est[k0].linear());
+  const Eigen::Matrix3d R_yaw_final =
+      Eigen::AngleAxisd(dyaw_final, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (std::size_t k = k0; k < n; ++k) {
+    const Eigen::Vector3d p_aligned = R_yaw_final * R_final * (p_est[k] - p_est[k0]) + p_ref[k0];
+    result.z_drift_max_m_levelled_final =
+        std::max(result.z_drift_max_m_levelled_final, std::abs(p_aligned.z() - p_ref[k].z()));
+  }
 
   // RPE: every matched pose starts a segment ending at the first pose ≥ segment_m further along
   // the reference path; errors are divided by that segment's travelled length.

@@ -44,6 +44,12 @@ struct EvalResult {
   /// ones [m]. The vertical drift of an estimator whose output frame is not levelled (FAST-LIO2
   /// keeps the first IMU frame) measured the same way as one whose output is.
   double z_drift_max_m_levelled = 0.0;
+  /// The same with every pose levelled by the estimator's last gravity estimate (the one
+  /// nearest the last matched pose) [m]: the vertical consistency of the estimator's map frame
+  /// once it knows its vertical, without the causal estimate of gravity before that (before
+  /// the first yaw turn the accelerometer bias and the tilt of the map frame cannot be told
+  /// apart).
+  double z_drift_max_m_levelled_final = 0.0;
   double levelled_alignment_stamp_s = 0.0;  ///< stamp of that alignment pose [s]
   double rpe_trans_pct = 0.0;      ///< mean segment translation error / segment length [%]
   double rpe_rot_deg_per_m = 0.0;  ///< mean segment rotation error / segment length [deg/m]

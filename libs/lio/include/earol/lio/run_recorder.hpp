@@ -18,20 +18,31 @@ struct StampedBodyPose {
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
   /// The odometry's gravity estimate in the same world frame [m/s²] (levelled: about −z).
   Eigen::Vector3d gravity_world = Eigen::Vector3d(0.0, 0.0, -9.81);
+  /// The levelling of the filter's map frame at this scan (Odometry::T_world_map()).
+  Eigen::Isometry3d T_world_map = Eigen::Isometry3d::Identity();
+
+  /// The pose and gravity in the filter's own map frame, unlevelled (what FAST-LIO2 outputs:
+  /// its first IMU frame and its gravity estimate there).
+  Eigen::Isometry3d T_map_body() const { return T_world_map.inverse() * T_world_body; }
+  Eigen::Vector3d gravity_map() const { return T_world_map.linear().transpose() * gravity_world; }
 };
 
 class RunRecorder {
  public:
   /// Installs itself as the scan callback of `odom` (which must outlive the recording).
   void attach(Odometry& odom) {
-    odom.set_scan_callback([this](const ScanResult& r, const OdometryState& s) { record(r, s); });
+    odom.set_scan_callback([this, &odom](const ScanResult& r, const OdometryState& s) {
+      record(r, s, odom.T_world_map());
+    });
   }
 
-  void record(const ScanResult& r, const OdometryState& s) {
+  /// `T_world_map`: the odometry's levelling at this scan, for the map-frame poses.
+  void record(const ScanResult& r, const OdometryState& s,
+              const Eigen::Isometry3d& T_world_map = Eigen::Isometry3d::Identity()) {
     ms_per_scan_.push_back(r.process_ms);
     if (r.status == ScanResult::Status::kUpdated ||
         r.status == ScanResult::Status::kMapInitialised) {
-      trajectory_.push_back({r.stamp_s, s.T_world_body, s.gravity_world});
+      trajectory_.push_back({r.stamp_s, s.T_world_body, s.gravity_world, T_world_map});
     }
     if (!s.T_world_body.matrix().allFinite() || !s.covariance.allFinite()) diverged_ = true;
     max_position_std_m_ =
