@@ -82,6 +82,48 @@ TEST(Ieskf, DampingSlowsTheStepButNotTheCovariance) {
   EXPECT_LT((P_free - P_damped).norm(), 1e-12);  // posterior from the undamped information
 }
 
+TEST(Ieskf, DegenerateDirectionKeepsItsPriorCovarianceInClosedForm) {
+  // A scan that constrains x strongly (1e4) and y only weakly (ε = 50, flagged degenerate):
+  // with the y information removed (UpdateDamping::keep = I − e_y e_yᵀ) the posterior along y
+  // is the prior's σ² exactly and the mean does not move along it, while x follows the
+  // closed-form Kalman update 1/(1/σ² + I_x). Keeping the weak information instead shrinks
+  // y to 1/(1/σ² + ε) with the mean held back by the damping: the inconsistency of issue 20.
+  const double sigma2 = 0.04, info_x = 1e4, eps = 50.0;
+  const Vec3 target(0.3, 0.2, 0.0);
+  auto measure = [&](const NavState& s, LinearizedMeasurement& lin) {
+    for (int k : {0, 1}) {
+      Vec6 J = Vec6::Zero();
+      J(k) = 1.0;
+      const double w = k == 0 ? info_x : eps;
+      lin.HtWH += w * J * J.transpose();
+      lin.HtWz += w * (s.p_world_imu(k) - target(k)) * J;
+    }
+    lin.num_matches = 100;
+    return true;
+  };
+  Mat6 P_degen = Mat6::Zero();
+  P_degen(1, 1) = 1.0;
+  NavState x_remap, x_old;
+  Mat18 P_remap = Mat18::Identity() * sigma2, P_old = P_remap;
+  iterated_update(x_remap, P_remap, 4, 1e-12, 1, measure, [&](const LinearizedMeasurement&) {
+    UpdateDamping d;
+    d.damping = 1e5 * P_degen;
+    d.keep = Mat6::Identity() - P_degen;
+    return d;
+  });
+  EXPECT_NEAR(P_remap(kP + 1, kP + 1), sigma2, 1e-15);
+  EXPECT_NEAR(x_remap.p_world_imu.y(), 0.0, 1e-15);
+  EXPECT_NEAR(P_remap(kP, kP), 1.0 / (1.0 / sigma2 + info_x), 1e-12);
+  EXPECT_NEAR(x_remap.p_world_imu.x(), target.x() * info_x / (1.0 / sigma2 + info_x), 1e-9);
+  // The step-only damping (keep = I) of before: y held back, yet its covariance shrank.
+  iterated_update(x_old, P_old, 4, 1e-12, 1, measure, [&](const LinearizedMeasurement&) {
+    return Mat6(1e5 * P_degen);
+  });
+  EXPECT_LT(x_old.p_world_imu.y(), 0.1 * target.y());
+  EXPECT_NEAR(P_old(kP + 1, kP + 1), 1.0 / (1.0 / sigma2 + eps), 1e-12);
+  EXPECT_LT(P_old(kP + 1, kP + 1), 0.7 * sigma2);
+}
+
 TEST(Ieskf, TooFewMatchesLeavesThePrior) {
   NavState x;
   x.p_world_imu = Vec3(1, 2, 3);

@@ -66,8 +66,8 @@ void read_earol_section(YamlReader& y, lio::Config& c) {
   EAROL_LIO_KEY(degeneracy_damping);
   EAROL_LIO_KEY(degeneracy_entropy_threshold);
   EAROL_LIO_KEY(degeneracy_gamma_threshold);
-  EAROL_LIO_KEY(degeneracy_max_std_translation_m);
-  EAROL_LIO_KEY(degeneracy_max_std_rotation_rad);
+  EAROL_LIO_KEY(degeneracy_min_info_translation);
+  EAROL_LIO_KEY(degeneracy_min_info_rotation_m2);
   EAROL_LIO_KEY(degeneracy_lambda);
   EAROL_LIO_KEY(adaptive_voxel);
   EAROL_LIO_KEY(adaptive_eta);

@@ -302,9 +302,14 @@ ScanResult Odometry::process_scan(const LidarScan& scan) {
       auto measure = [&](const NavState& x, LinearizedMeasurement& lin) {
         return linearize(x, iteration++ < 2, lin, r);
       };
-      auto damping = [&](const LinearizedMeasurement& lin) -> Mat6 {
-        r.degeneracy = detect_degeneracy(lin.HtWH, degeneracy_options(config_));
-        return config_.degeneracy_damping ? r.degeneracy.damping : Mat6::Zero();
+      auto damping = [&](const LinearizedMeasurement& lin) {
+        r.degeneracy = detect_degeneracy(lin.HtWH, lin.weight_sum, degeneracy_options(config_));
+        UpdateDamping d;
+        if (config_.degeneracy_damping) {
+          d.damping = r.degeneracy.damping;
+          d.keep = Mat6::Identity() - r.degeneracy.P_degen;
+        }
+        return d;
       };
       const IeskfResult u = iterated_update(x_, P_, config_.max_iteration,
                                             config_.convergence_eps, config_.min_matches,

@@ -83,6 +83,7 @@ MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& 
     lin.HtWH.noalias() += (w * J) * J.transpose();
     lin.HtWz.noalias() += (w * res) * J;
     lin.sum_sq_weighted += w * res * res;
+    lin.weight_sum += w;
     sum_abs += std::abs(res);
     st.coarse_matches += cache.from_coarse[i];
     ++lin.num_matches;

@@ -112,8 +112,18 @@ struct Config {
   bool degeneracy_damping = true;      ///< entropy-based detection + λ·P_degen damping
   double degeneracy_entropy_threshold = 0.9;  ///< H_th on each 3×3 block (ln 3 = 1.10)
   double degeneracy_gamma_threshold = 0.05;   ///< θ_th on normalised eigenvalues γ_i
-  double degeneracy_max_std_translation_m = 0.01;  ///< and σ = 1/√λ above this [m]
-  double degeneracy_max_std_rotation_rad = 0.002;  ///< and σ = 1/√λ above this [rad]
+  /// and the information per unit weight below this (degeneracy.hpp): translation, the share
+  /// of the residual weight whose normals see along the direction. Measured per scan (seed 1,
+  /// tilted, earol): the weakest horizontal share is 0.003–0.004 over the open field,
+  /// 0.004–0.009 outdoors, 0.025 and more in the maze, while σ of those directions stays at
+  /// millimetres (ATE 4–30 mm); at 0.005 most outdoor scans were flagged and the remapped
+  /// update diverged (seed 1, ATE 67 m), at 0.001 outdoor seeds 1–3 flagged 86–93 scans and
+  /// lost 1–4 mm of ATE, at 0.0005 seed 2 flagged 23 (RESULTS.md "lio"). A corridor's axis
+  /// and a sphere's cross shifts have none (tests/lio/test_degeneracy.cpp).
+  double degeneracy_min_info_translation = 0.0005;
+  /// rotation, a mean squared lever arm [m²] (the weakest: maze roll 0.10–0.12, open-field
+  /// yaw 0.4–0.6, outdoor 2–4)
+  double degeneracy_min_info_rotation_m2 = 0.05;
   double degeneracy_lambda = 10.0;     ///< damping λ, relative to the block's largest eigenvalue
   bool adaptive_voxel = true;          ///< density-controlled scan voxel size, EAROL Eq. (12)
   double adaptive_eta = 0.3;           ///< gain η of Eq. (12)
@@ -203,7 +213,7 @@ struct Config {
     EAROL_CHECK(bezier_substeps >= 1 && bezier_substeps <= 64, "lio.bezier_substeps in [1, 64]");
     EAROL_CHECK(degeneracy_entropy_threshold > 0.0 && degeneracy_gamma_threshold > 0.0 &&
                     degeneracy_gamma_threshold < 1.0 / 3.0 && degeneracy_lambda >= 0.0 &&
-                    degeneracy_max_std_translation_m > 0.0 && degeneracy_max_std_rotation_rad > 0.0,
+                    degeneracy_min_info_translation > 0.0 && degeneracy_min_info_rotation_m2 > 0.0,
                 "lio degeneracy thresholds: H_th > 0, 0 < θ_th < 1/3, λ >= 0");
     EAROL_CHECK(adaptive_eta > 0.0 && adaptive_target_density > 1.0 &&
                     adaptive_min_voxel_m > 0.0 && adaptive_max_voxel_m > adaptive_min_voxel_m,

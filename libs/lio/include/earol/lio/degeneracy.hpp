@@ -1,10 +1,14 @@
 #pragma once
 /// \file
 /// Degeneracy detection of EAROL Eq. (10)–(11) on the scan's information matrix JᵀR⁻¹J
-/// (PAPER-NOTES "Degeneracy"): per 3×3 block (translation, rotation) the entropy
-/// H = −Σγ_i ln γ_i of the normalised eigenvalues γ_i = λ_i/Σλ; a block with H < H_th is
-/// degenerate along its eigenvectors with γ_i < θ_th, and P_degen = Σ v_i v_iᵀ over those
-/// (embedded in the 6-D pose [δp, δθ]).
+/// (PAPER-NOTES "Degeneracy"). The information is divided by the sum of the residual weights,
+/// so that the verdict is the geometry's and not the point count's (duplicating every point
+/// changes nothing), and each 3×3 block is taken as its Schur complement (translation with
+/// the rotation free, and back), so that translation–rotation coupling counts. Per block the
+/// entropy H = −Σγ_i ln γ_i of the normalised eigenvalues γ_i = λ_i/Σλ; a block with
+/// H < H_th is degenerate along its eigenvectors with γ_i < θ_th whose normalised
+/// information is also below a floor, and P_degen = Σ v_i v_iᵀ over those (embedded in the
+/// 6-D pose [δp, δθ]).
 
 #include <Eigen/Core>
 #include <vector>
@@ -19,6 +23,8 @@ struct DegeneracyResult {
   double entropy_rotation = 0.0;     ///< H of the rotation block
   Vec3 gamma_translation = Vec3::Zero();  ///< normalised eigenvalues, ascending
   Vec3 gamma_rotation = Vec3::Zero();
+  Vec3 info_translation = Vec3::Zero();  ///< eigenvalues of the normalised Schur block, ascending
+  Vec3 info_rotation = Vec3::Zero();     ///< the same for rotation [m²]
   Mat6 P_degen = Mat6::Zero();       ///< projector onto the degenerate pose directions
   Mat6 damping = Mat6::Zero();       ///< λ·P_degen, scaled per block
   std::vector<Vec6> directions;      ///< unit degenerate directions [δp; δθ]
@@ -28,16 +34,18 @@ struct DegeneracyResult {
 /// Entropy of normalised non-negative values (0·ln 0 = 0).
 double eigenvalue_entropy(const Vec3& gamma);
 
-/// Thresholds of the detection. The normalised eigenvalues only measure anisotropy: in a
+/// Thresholds of the detection. The normalised eigenvalues γ only measure anisotropy: in a
 /// long corridor the roll information is 100× below pitch and yaw (short lever arms) yet
-/// roll is well constrained, so a direction is degenerate only when it is also weak in
-/// absolute terms (its σ = 1/√λ above a floor).
+/// roll is well constrained, so a direction is degenerate only when its information per unit
+/// weight is also below a floor.
 struct DegeneracyOptions {
   double entropy_threshold = 0.9;     ///< H_th per block
   double gamma_threshold = 0.05;      ///< θ_th on γ_i
   double lambda = 10.0;               ///< damping relative to the block's largest eigenvalue
-  double max_std_translation_m = 0.01;  ///< weaker than this is degenerate [m]
-  double max_std_rotation_rad = 0.002;  ///< weaker than this is degenerate [rad]
+  /// Translation: Σw(nᵀd)²/Σw below this, the share of the weight whose normals see along d.
+  double min_info_translation = 0.0005;
+  /// Rotation: Σw((p × Rᵀn)ᵀd)²/Σw below this, a mean squared lever arm about d [m²].
+  double min_info_rotation_m2 = 0.05;
 };
 
 inline DegeneracyOptions degeneracy_options(const Config& c) {
@@ -45,13 +53,15 @@ inline DegeneracyOptions degeneracy_options(const Config& c) {
   o.entropy_threshold = c.degeneracy_entropy_threshold;
   o.gamma_threshold = c.degeneracy_gamma_threshold;
   o.lambda = c.degeneracy_lambda;
-  o.max_std_translation_m = c.degeneracy_max_std_translation_m;
-  o.max_std_rotation_rad = c.degeneracy_max_std_rotation_rad;
+  o.min_info_translation = c.degeneracy_min_info_translation;
+  o.min_info_rotation_m2 = c.degeneracy_min_info_rotation_m2;
   return o;
 }
 
-/// Analyses the pose block of the information matrix.
-DegeneracyResult detect_degeneracy(const Mat6& information, const DegeneracyOptions& options);
+/// Analyses the pose block of the information matrix Σ w JJᵀ, `weight_sum` = Σ w over the
+/// same residuals (0: nothing matched, every direction degenerate).
+DegeneracyResult detect_degeneracy(const Mat6& information, double weight_sum,
+                                   const DegeneracyOptions& options);
 
 /// DegenerateAxis bit flags of `directions` (pose frame given by R_body_pose, which maps the
 /// translation and rotation parts into the body frame): each direction names the axis of

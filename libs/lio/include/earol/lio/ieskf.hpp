@@ -10,9 +10,13 @@
 /// columns, so the measurement enters as the 6 × 6 block HᵀR⁻¹H and the 6-vector HᵀR⁻¹z.
 /// D is the optional degeneracy damping λ·P_degen of EAROL Eq. (11), applied to the step
 /// only; the posterior (HᵀR⁻¹H + (P^κ)⁻¹)⁻¹ is undamped, so the covariance stays honest.
+/// Along the degenerate directions the measurement is removed from both (UpdateDamping::
+/// keep): a step held back by D while the covariance shrank by the scan's weak information
+/// along it would claim a certainty the mean never got.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <type_traits>
 
 #include "earol/lio/nav_state.hpp"
 #include "earol/lio/point_to_plane.hpp"
@@ -25,6 +29,16 @@ struct LinearizedMeasurement {
   Vec6 HtWz = Vec6::Zero();
   int num_matches = 0;
   double sum_sq_weighted = 0.0;  ///< Σ w r² (for diagnostics)
+  double weight_sum = 0.0;       ///< Σ w (the scale of HᵀWH, for the degeneracy test)
+};
+
+/// What the degeneracy test does to the update (EAROL Eq. (11), solution remapping).
+struct UpdateDamping {
+  Mat6 damping = Mat6::Zero();     ///< D = λ·P_degen, added to the step's system only
+  /// Q = I − P_degen: the measurement enters as Q HᵀWH Q and Q HᵀWz, in the step AND in the
+  /// posterior, so that along a direction the scan did not constrain neither the mean moves
+  /// nor the covariance shrinks (the identity keeps the full measurement).
+  Mat6 keep = Mat6::Identity();
 };
 
 struct IeskfResult {
@@ -43,15 +57,16 @@ inline Mat18 boxminus_jacobian_inverse(const Vec18& delta) {
 }
 
 /// Runs the iteration. `measure(x, lin)` fills the linearisation at x and returns false to
-/// abort (no usable matches); `damping(lin)` returns the 6 × 6 step damping D for the first
-/// linearisation (zero disables it) and is held fixed over the iterations.
+/// abort (no usable matches); `damping(lin)` returns the UpdateDamping for the first
+/// linearisation (or just the 6 × 6 step damping D, zero disables it), held fixed over the
+/// iterations.
 template <class Measure, class Damping>
 IeskfResult iterated_update(NavState& x, Mat18& P, int max_iterations, double eps,
                             int min_matches, Measure&& measure, Damping&& damping) {
   IeskfResult result;
   const NavState x_prior = x;
   const Mat18 P_prior = P;
-  Mat6 D = Mat6::Zero();
+  UpdateDamping damp;
   LinearizedMeasurement lin;
   Mat18 A;
   for (int it = 0; it < max_iterations; ++it) {
@@ -64,17 +79,27 @@ IeskfResult iterated_update(NavState& x, Mat18& P, int max_iterations, double ep
       }
       break;
     }
-    if (it == 0) D = damping(lin);
+    if (it == 0) {
+      using Returned = std::decay_t<decltype(damping(lin))>;
+      if constexpr (std::is_same_v<Returned, UpdateDamping>) {
+        damp = damping(lin);
+      } else {
+        damp.damping = damping(lin);
+      }
+    }
+    // With keep = I the products are exact: the undamped update is unchanged bit for bit.
+    const Mat6 HtWH = damp.keep * lin.HtWH * damp.keep;
+    const Vec6 HtWz = damp.keep * lin.HtWz;
     const Vec18 delta = x.boxminus(x_prior);
     const Mat18 Jinv = boxminus_jacobian_inverse(delta);
     const Mat18 P_k = Jinv * P_prior * Jinv.transpose();
     const Mat18 P_k_inv = P_k.ldlt().solve(Mat18::Identity());
     A = P_k_inv;
-    A.topLeftCorner<6, 6>() += lin.HtWH;
+    A.topLeftCorner<6, 6>() += HtWH;
     Vec18 b = P_k_inv * (Jinv * delta);
-    b.head<6>() += lin.HtWz;
+    b.head<6>() += HtWz;
     Mat18 A_step = A;
-    A_step.topLeftCorner<6, 6>() += D;
+    A_step.topLeftCorner<6, 6>() += damp.damping;
     const Vec18 step = -A_step.ldlt().solve(b);
     x = x.boxplus(step);
     result.iterations = it + 1;
