@@ -62,8 +62,8 @@ TEST(Ieskf, BoxminusJacobianInverseMatchesFiniteDifferences) {
     for (int k = 0; k < 18; ++k) {
       Vec18 d = Vec18::Zero();
       d(k) = kStep;
-      J_fd.col(k) = (x.boxplus(d).boxminus(x_prior) - x.boxplus(-d).boxminus(x_prior)) /
-                    (2.0 * kStep);
+      J_fd.col(k) =
+          (x.boxplus(d).boxminus(x_prior) - x.boxplus(-d).boxminus(x_prior)) / (2.0 * kStep);
     }
     const Mat18 Jinv = boxminus_jacobian_inverse(x.boxminus(x_prior));
     EXPECT_LT((Jinv * J_fd - Mat18::Identity()).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;

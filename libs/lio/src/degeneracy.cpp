@@ -70,8 +70,8 @@ DegeneracyResult detect_degeneracy(const Mat6& information, double weight_sum,
   const Mat3 S_r = schur_complement(I_rr, I_tr.transpose(), I_tt);
   analyse_block(S_t, 0, weight_sum, o, o.min_info_translation, r.entropy_translation,
                 r.gamma_translation, r.info_translation, r);
-  analyse_block(S_r, 3, weight_sum, o, o.min_info_rotation_m2, r.entropy_rotation,
-                r.gamma_rotation, r.info_rotation, r);
+  analyse_block(S_r, 3, weight_sum, o, o.min_info_rotation_m2, r.entropy_rotation, r.gamma_rotation,
+                r.info_rotation, r);
   return r;
 }
 
