@@ -137,11 +137,29 @@ void write_ring_frames(const std::string& path, const FlightLog& log) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw Error("cannot write '" + path + "'");
   std::fprintf(f, "t_s,range_m,ring_returns,required_returns,line_of_sight,positive,true_detections,"
-                  "false_detections,tracked,true_track\n");
+                  "false_detections,tracked,true_track,miss_cluster_points,miss_ring_points,miss_reason\n");
   for (const FlightLog::RingFrame& r : log.ring_frames) {
-    std::fprintf(f, "%.3f,%.3f,%d,%d,%d,%d,%d,%d,%d,%d\n", r.t_s, r.range_m, r.ring_returns, r.required_returns,
-                 r.line_of_sight ? 1 : 0, r.positive ? 1 : 0, r.true_detections, r.false_detections, r.tracked ? 1 : 0,
-                 r.true_track ? 1 : 0);
+    std::fprintf(f, "%.3f,%.3f,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,\"%s\"\n", r.t_s, r.range_m, r.ring_returns,
+                 r.required_returns, r.line_of_sight ? 1 : 0, r.positive ? 1 : 0, r.true_detections,
+                 r.false_detections, r.tracked ? 1 : 0, r.true_track ? 1 : 0, r.miss_cluster_points, r.miss_ring_points,
+                 r.miss_reason.c_str());
+  }
+  std::fclose(f);
+}
+
+/// Every detection of the flight with the detector's figures and whether it was the ring.
+void write_ring_detections(const std::string& path, const FlightLog& log) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error("cannot write '" + path + "'");
+  std::fprintf(f, "t_s,x,y,z,inliers,range_m,true_detection,cluster_points,arc_coverage,hole_points,shell_points,"
+                  "hole_free_returns,hole_blocked_returns,see_through_bins,max_arc_gap_deg,aspect_deg,rms_m\n");
+  for (const FlightLog::RingDetectionLog& d : log.ring_detections) {
+    const tracking::RingDetection& r = d.detection;
+    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%d,%.3f,%d,%d,%.3f,%d,%d,%d,%d,%d,%.0f,%.1f,%.4f\n", d.t_s,
+                 r.center_world.x(), r.center_world.y(), r.center_world.z(), r.inliers, r.range_m,
+                 d.true_detection ? 1 : 0, r.cluster_points, r.arc_coverage, r.hole_points, r.shell_points,
+                 r.hole_free_returns, r.hole_blocked_returns, r.see_through_bins, r.max_arc_gap_deg,
+                 r.aspect_rad * 180.0 / M_PI, r.rms_m);
   }
   std::fclose(f);
 }
@@ -228,6 +246,7 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
       if (!log.map_points_world.empty()) io::write_pcd(dir + "map.pcd", log.map_points_world);
       write_tracking_series(dir + "tracking_error.csv", log);
       if (!log.ring_frames.empty()) write_ring_frames(dir + "ring_frames.csv", log);
+      if (!log.ring_frames.empty()) write_ring_detections(dir + "ring_detections.csv", log);
       write_series(dir + "global_entropy.csv", log.entropy_t_s, log.global_entropy_bits, "t_s,global_entropy_bits");
       if (!log.observable_entropy_bits.empty()) {
         write_series(dir + "observable_entropy.csv", log.entropy_t_s, log.observable_entropy_bits,

@@ -730,6 +730,10 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
   PoseBuffer frame_poses;
   frame_poses.clear(0.0);
   std::vector<Eigen::Vector3d> scan_world;
+  std::vector<bool> scan_is_ring;  // per point of scan_world: the simulator labels it as the ring
+  auto is_ring_id = [&](int id) {
+    return std::find(target_ids.ring_ids.begin(), target_ids.ring_ids.end(), id) != target_ids.ring_ids.end();
+  };
   const long steps_total = static_cast<long>(cfg.max_time_s / kSimStepS);
   long step = 0;
   double t = 0.0;
@@ -820,6 +824,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       // propellers, landing gear), and those returns would mark the vehicle's own position
       // occupied wherever it flies (the odometry drops them by the same rule).
       scan_world.clear();
+      scan_is_ring.clear();
       const double blind_sq = vehicle.lidar.blind_radius_m * vehicle.lidar.blind_radius_m;
       auto outside_blind_zone = [&](const LidarPoint& lp) {
         return static_cast<double>(lp.position().squaredNorm()) >= blind_sq;
@@ -837,15 +842,21 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         scans_in_maps = odometry.stats().scans_processed;
         const OdometryState now = odometry_in_world();
         const Eigen::Isometry3d T_wl = now.T_world_body * T_body_lidar;
-        for (const LidarPoint& lp : registered_scan.points) {
-          if (outside_blind_zone(lp)) scan_world.push_back(T_wl * lp.position());
+        for (std::size_t i = 0; i < registered_scan.points.size(); ++i) {
+          const LidarPoint& lp = registered_scan.points[i];
+          if (!outside_blind_zone(lp)) continue;
+          scan_world.push_back(T_wl * lp.position());
+          scan_is_ring.push_back(i < registered_truth.object_id.size() && is_ring_id(registered_truth.object_id[i]));
         }
         origin_world = T_wl.translation();
       } else if (!use_lio) {
         const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
         registered_truth = scan_truth;
-        for (const LidarPoint& lp : full_scan.points) {
-          if (outside_blind_zone(lp)) scan_world.push_back(T_wl * lp.position());
+        for (std::size_t i = 0; i < full_scan.points.size(); ++i) {
+          const LidarPoint& lp = full_scan.points[i];
+          if (!outside_blind_zone(lp)) continue;
+          scan_world.push_back(T_wl * lp.position());
+          scan_is_ring.push_back(i < registered_truth.object_id.size() && is_ring_id(registered_truth.object_id[i]));
         }
         origin_world = T_wl.translation();
       }
@@ -909,6 +920,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           bool detected_true = false;
           for (const tracking::RingDetection& d : det.rings) {
             ++summary.ring_detections_total;
+            log.ring_detections.push_back({t, ring && (d.center_world - *ring).norm() <= 0.5, d});
             if (ring && (d.center_world - *ring).norm() <= 0.5) {
               ++summary.ring_detections_true;
               ++frame_log.true_detections;
@@ -920,6 +932,25 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           if (det.detected()) {
             ++ring_detections;
             if (!ring || (det.rings.front().center_world - *ring).norm() > 0.5) ++ring_false_detections;
+          }
+          if (positive && !detected_true) {
+            frame_log.miss_reason = "ring returns in no cluster";
+            int best_ring_points = 0;
+            for (const tracking::RingCandidateReport& cr : det.candidates) {
+              const Eigen::Array3d lo = cr.min_world.array() - 0.02, hi = cr.max_world.array() + 0.02;
+              int ring_points = 0;
+              for (std::size_t i = 0; i < scan_world.size(); ++i) {
+                if (scan_is_ring[i] && (scan_world[i].array() >= lo).all() && (scan_world[i].array() <= hi).all()) {
+                  ++ring_points;
+                }
+              }
+              if (ring_points > best_ring_points) {
+                best_ring_points = ring_points;
+                frame_log.miss_reason = cr.outcome;
+                frame_log.miss_cluster_points = cr.points;
+                frame_log.miss_ring_points = ring_points;
+              }
+            }
           }
           if (positive) {
             ++summary.ring_frames_positive;

@@ -18,6 +18,7 @@
 
 #include "earol/core/platform.hpp"
 #include "earol/io/tum.hpp"
+#include "earol/tracking/ring_detector.hpp"
 
 namespace earol::app {
 
@@ -158,8 +159,21 @@ struct FlightLog {
     int false_detections = 0;
     bool tracked = false;         ///< a track is reported
     bool true_track = false;      ///< ... and it is the target (within 1 m)
+    /// Positive frames without a true detection: what the detector made of the cluster whose
+    /// bounding box holds most of the returns the simulator labels as the ring (its size and
+    /// those returns), or "ring returns in no cluster" (ground, range crop, tiny fragments).
+    std::string miss_reason;
+    int miss_cluster_points = 0;
+    int miss_ring_points = 0;
   };
   std::vector<RingFrame> ring_frames;
+  /// Every detection of the ring detector, judged against the simulator's truth.
+  struct RingDetectionLog {
+    double t_s = 0.0;
+    bool true_detection = false;        ///< within 0.5 m of the true ring centre
+    tracking::RingDetection detection;  ///< the detector's own figures
+  };
+  std::vector<RingDetectionLog> ring_detections;
   std::vector<double> entropy_t_s, global_entropy_bits;
   std::vector<Eigen::Vector3f> map_points_world;  ///< downsampled global map
   std::vector<Eigen::Vector3d> goals_world;

@@ -207,6 +207,84 @@ TEST(RingDetector, CentreHeightBandAndHoleClearance) {
   EXPECT_THROW(bad.validate(), earol::Error);
 }
 
+/// The trail a moving ring's band leaves in a map: a horizontal line through the centre along
+/// the ring's plane (closed-form distance), as the band's front sweeps through where the centre
+/// is later.
+class TrailField final : public earol::DistanceField {
+ public:
+  explicit TrailField(const Vector3d& on_line) : p0_(on_line) {}
+  double distance(const Vector3d& p, Vector3d*) const override {
+    return std::hypot(p.x() - p0_.x(), p.z() - p0_.z());
+  }
+  bool contains(const Vector3d&) const override { return true; }
+
+ private:
+  Vector3d p0_;
+};
+
+const et::RingCandidateReport* candidate_holding(const et::RingDetectionResult& r, const Vector3d& p) {
+  for (const et::RingCandidateReport& c : r.candidates)
+    if ((p.array() >= c.min_world.array() - 0.3).all() && (p.array() <= c.max_world.array() + 0.3).all()) return &c;
+  return nullptr;
+}
+
+// The frame's own rays through the hole overrule the map's memory of a surface at the centre
+// (a moving ring's own trail), where they cross the ring's plane steeply enough.
+TEST(RingDetector, RaysThroughTheHoleOverruleTheMapsMemory) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Vector3d origin(0, 0, 1), center(3.0, 0.5, 1.3);
+  std::vector<Vector3d> ring_only = synthetic_scan(rng, origin, center, Vector3d::UnitX(), true);
+  std::vector<Vector3d> seen_through = ring_only;
+  // A far wall at x = 7 seen through the hole: rays from the sensor through the disc of 0.3 m
+  // around the centre (in the ring's plane x = 3) end 4 m behind it.
+  for (int i = 0; i < 40; ++i) {
+    const double rho = 0.3 * std::sqrt(u01(rng)), a = 2.0 * M_PI * u01(rng);
+    const Vector3d in_hole = center + Vector3d(0.0, rho * std::cos(a), rho * std::sin(a));
+    const Vector3d dir = in_hole - origin;
+    seen_through.push_back(origin + dir * ((7.0 - origin.x()) / dir.x()));
+  }
+  const TrailField trail(center);
+  et::RingDetectorConfig cfg;
+  cfg.min_hole_clearance_m = 0.3;
+  const auto detect = [&](const et::RingDetectorConfig& c, const std::vector<Vector3d>& scan) {
+    return et::RingDetector(c).detect(scan, origin, std::nullopt, &trail);
+  };
+  const et::RingDetectionResult through = detect(cfg, seen_through);
+  ASSERT_TRUE(through.detected()) << through.message;
+  EXPECT_LT((through.rings.front().center_world - center).norm(), 0.05);
+  EXPECT_GE(through.rings.front().hole_free_returns, cfg.hole_free_rays_override);
+  const et::RingCandidateReport* accepted = candidate_holding(through, center);
+  ASSERT_NE(accepted, nullptr);
+  EXPECT_STREQ(accepted->outcome, "accepted");
+  // No ray through the hole in this frame: the map decides, and the report says why.
+  const et::RingDetectionResult blind = detect(cfg, ring_only);
+  EXPECT_FALSE(blind.detected());
+  const et::RingCandidateReport* rejected = candidate_holding(blind, center);
+  ASSERT_NE(rejected, nullptr);
+  EXPECT_STREQ(rejected->outcome, "centre on a mapped surface");
+  EXPECT_NE(blind.message.find("centre on a mapped surface"), std::string::npos) << blind.message;
+  // The override switched off, or limited to rays steeper than this view (about 11 deg off
+  // the axis): the map decides again.
+  et::RingDetectorConfig off = cfg;
+  off.hole_free_rays_override = 0;
+  EXPECT_FALSE(detect(off, seen_through).detected());
+  et::RingDetectorConfig steep = cfg;
+  steep.hole_override_max_aspect_deg = 5.0;
+  EXPECT_FALSE(detect(steep, seen_through).detected());
+  // Too few rays through the hole do not overrule the map.
+  et::RingDetectorConfig many = cfg;
+  many.hole_free_rays_override = 1000;
+  EXPECT_FALSE(detect(many, seen_through).detected());
+
+  et::RingDetectorConfig bad;
+  bad.hole_free_rays_override = -1;
+  EXPECT_THROW(bad.validate(), earol::Error);
+  bad = et::RingDetectorConfig{};
+  bad.hole_override_max_aspect_deg = 95.0;
+  EXPECT_THROW(bad.validate(), earol::Error);
+}
+
 TEST(RingDetector, RegionOfInterestAndBadInput) {
   std::mt19937 rng(3);
   const et::RingDetector detector;

@@ -86,6 +86,11 @@ void RingDetectorConfig::validate() const {
               "ring_detector: need center_z_min_m <= center_z_max_m, got " << center_z_min_m << ", " << center_z_max_m);
   EAROL_CHECK(min_hole_clearance_m >= 0.0 && std::isfinite(min_hole_clearance_m),
               "ring_detector.min_hole_clearance_m must be >= 0, got " << min_hole_clearance_m);
+  EAROL_CHECK(hole_override_max_aspect_deg >= 0.0 && hole_override_max_aspect_deg <= 90.0,
+              "ring_detector.hole_override_max_aspect_deg must be in [0, 90], got "
+                  << hole_override_max_aspect_deg);
+  EAROL_CHECK(hole_free_rays_override >= 0,
+              "ring_detector.hole_free_rays_override must be >= 0, got " << hole_free_rays_override);
   EAROL_CHECK(max_hole_fraction >= 0.0 && max_shell_fraction >= 0.0,
               "ring_detector: max_hole_fraction and max_shell_fraction must be >= 0");
   EAROL_CHECK(min_inplane_spread_m >= 0.0 && min_inplane_spread_m < ring_radius_m,
@@ -980,10 +985,6 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   // hide the ring's own (next-best) hypothesis.
   reason = kHeight;
   if (center.z() < c.center_z_min_m || center.z() > c.center_z_max_m) return std::nullopt;
-  reason = kOnSurface;
-  if (map != nullptr && c.min_hole_clearance_m > 0.0 && map->contains(center) &&
-      map->distance(center) < c.min_hole_clearance_m)
-    return std::nullopt;
 
   // The sensor model: at this range and aspect the band gives about `predicted` returns in a
   // frame; clutter at the MID360's sparse density matches a 1 m circle with 6 returns as
@@ -1024,6 +1025,18 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
                   see_through);
   reason = kHoleNotFree;
   if (blocked_rays >= 2 && blocked_rays > c.max_blocked_share * (free_rays + blocked_rays))
+    return std::nullopt;
+  // The map's memory of the centre: a surface there is a wall or crate the circle is drawn on,
+  // unless this frame's own rays pass through the hole (the test above bounds the share that
+  // ends near its plane) and cross the plane steeply enough to tell. The map
+  // remembers what a moving ring left behind (its band swept through the place where its
+  // centre is now), the rays see the place as it is.
+  const bool hole_seen_free = c.hole_free_rays_override > 0 &&
+                              aspect <= c.hole_override_max_aspect_deg * M_PI / 180.0 &&
+                              free_rays >= c.hole_free_rays_override;
+  reason = kOnSurface;
+  if (!hole_seen_free && map != nullptr && c.min_hole_clearance_m > 0.0 && map->contains(center) &&
+      map->distance(center) < c.min_hole_clearance_m)
     return std::nullopt;
   // The visible arc: bins with returns on the circle against bins that rays crossed on the
   // band's footprint to return from behind it (a circle fitted to a trunk, a wall's end or a
@@ -1073,6 +1086,21 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   det.see_through_bins = through_bins;
   det.max_arc_gap_deg = 10.0 * gap;
   return det;
+}
+
+/// The bounding box and size of cluster `idx` of `cloud`, with what became of it.
+RingCandidateReport candidate_report(const Points& cloud, const std::vector<int>& idx,
+                                     const char* outcome) {
+  RingCandidateReport r;
+  r.min_world = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  r.max_world = -r.min_world;
+  for (int i : idx) {
+    r.min_world = r.min_world.cwiseMin(cloud[static_cast<std::size_t>(i)]);
+    r.max_world = r.max_world.cwiseMax(cloud[static_cast<std::size_t>(i)]);
+  }
+  r.points = static_cast<int>(idx.size());
+  r.outcome = outcome;
+  return r;
 }
 
 /// Steps 5–7 on one candidate cluster: the best of the top hypotheses that passes, or the
@@ -1222,8 +1250,12 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     Pending job = std::move(pending.back());
     pending.pop_back();
     const double extent = extent_of(cloud, job.idx);
+    auto report = [&](const char* outcome) {
+      result.candidates.push_back(candidate_report(cloud, job.idx, outcome));
+    };
     if (extent < c.min_cluster_extent_m) {
       ++too_small;
+      report("cluster too small");
       continue;
     }
     if (extent <= c.max_cluster_extent_m) {
@@ -1232,6 +1264,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     }
     if (job.stage == 2) {
       ++too_large;
+      report("too large after wall removal");
       continue;
     }
     if (job.stage == 0) result.planes_removed += remove_large_planes(cloud, job.idx, c, rng);
@@ -1258,6 +1291,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     int reason = 0;
     const std::optional<RingDetection> det =
         fit_ring(pts, scene, sensor_origin_world, c, usable_range_m_, map, rng, reason);
+    result.candidates.push_back(candidate_report(cloud, cand, det ? "accepted" : reject_name(reason)));
     if (det)
       result.rings.push_back(*det);
     else

@@ -153,6 +153,15 @@ struct RingDetectorConfig {
   /// centred on one. Detections whose centre the map puts closer than this to a surface are
   /// dropped (0: off) [m].
   double min_hole_clearance_m = 0.0;
+  /// This many returns of the frame through the hole, from well behind the ring's plane (with
+  /// at most max_blocked_share of them blocked near it), overrule the map's clearance test: the
+  /// frame sees the hole free now where the map remembers a moving ring's own band (0: the
+  /// map always decides).
+  int hole_free_rays_override = 3;
+  /// ... only where the rays cross the ring's plane steeply enough to tell the hole from the
+  /// plane: at most this angle between the line of sight and the ring's axis. Seen edge-on, a
+  /// circle drawn on a wall has rays grazing along the wall "through" it [deg].
+  double hole_override_max_aspect_deg = 60.0;
   std::uint32_t seed = 1;   ///< RANSAC seed (deterministic runs)
 
   // ---- Sensor model: what the ring should give at its range and aspect -----------------
@@ -179,7 +188,7 @@ struct RingDetectorConfig {
       0.3;  ///< returns through the hole up to this far in front of the plane block it too (a
             ///< convex surface the circle is drawn on); farther ones are occluders [m]
   double max_arc_gap_deg =
-      230.0;  ///< largest empty arc of the circle between inliers [deg] (360: off)
+      200.0;  ///< largest empty arc of the circle between inliers [deg] (360: off)
   double max_see_through_ratio =
       1.0;  ///< angular bins of the circle where rays cross the band's footprint and return
             ///< from behind it, per bin holding inliers: the circle continues where nothing is
@@ -212,6 +221,16 @@ struct RingDetection {
   double max_arc_gap_deg = 0.0;  ///< largest empty arc between inliers [deg]
 };
 
+/// What became of one cluster of the frame (diagnostics: why a ring was missed).
+struct RingCandidateReport {
+  Eigen::Vector3d min_world = Eigen::Vector3d::Zero();  ///< bounding box of the cluster
+  Eigen::Vector3d max_world = Eigen::Vector3d::Zero();
+  int points = 0;
+  /// "accepted", a rejection reason of the ring checks, "cluster too small" or "too large
+  /// after wall removal" (a static string).
+  const char* outcome = "";
+};
+
 /// Outcome of `RingDetector::detect`.
 struct RingDetectionResult {
   enum class Status { kDetected, kNoRing, kEmptyScan, kNoValidPoints, kInvalidOrigin };
@@ -222,6 +241,7 @@ struct RingDetectionResult {
   int points_non_finite = 0;         ///< NaN/inf points skipped
   int clusters = 0;                  ///< candidate clusters examined by the circle RANSAC
   int planes_removed = 0;            ///< wall patches removed from oversized clusters
+  std::vector<RingCandidateReport> candidates;  ///< every cluster examined or dropped
   bool detected() const { return status == Status::kDetected; }
 };
 
