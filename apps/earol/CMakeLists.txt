@@ -39,9 +39,4 @@ set_target_properties(earol_app PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INS
 target_sources(earol_app PRIVATE flight_stack.cpp)
 target_compile_definitions(earol_app PRIVATE EAROL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Helpers shared by several subcommands (not subcommands themselves, hence not cmd_*.cpp).
-target_sources(earol_app PRIVATE lio_run.cpp bag_index.cpp bench_jobs.cpp)
-if(TARGET earol_deps::rosbag)
-  # bag_index.cpp reads a bag's index for `earol lio`'s progress line (EAROL_HAVE_ROSBAG
-  # comes with earol::io).
-  target_link_libraries(earol_app PRIVATE earol_deps::rosbag)
-endif()
+target_sources(earol_app PRIVATE lio_run.cpp run_status.cpp bench_jobs.cpp)

@@ -2,6 +2,8 @@
 // recording (ROS 1 bag, rosbag2 folder, .db3 or .mcap) as fast as it goes and write
 // DIR/trajectory.tum (T_world_body), DIR/map.pcd (the separate downsampled global map),
 // DIR/stats.json and DIR/result.mcap (trajectory, tf, path and map for viewers).
+// Exit status: 0 for a run that kept track, 1 (kExitFailure) for a run that diverged or lost
+// track (every output is still written; stats.json says why in `stop_reason`), 2 for bad input.
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -16,6 +18,7 @@
 #include "earol/lio/odometry.hpp"
 #include "earol/lio/run_recorder.hpp"
 #include "lio_run.hpp"
+#include "run_status.hpp"
 
 namespace earol::app {
 
@@ -41,6 +44,11 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
                   "earol (paper additions on) or baseline (FAST-LIO2-equivalent)")
       ->check(CLI::IsMember({"earol", "baseline"}));
   cmd->add_option("--json", o->json, "also write stats.json's content here");
+  cmd->footer(
+      "Exit status: 0 when the run kept track; 1 when it diverged or lost track (position std "
+      "> 10 m, speed > 50 m/s, > 10 km from the start, or > 5 s without a LiDAR update; the "
+      "outputs are still written and stats.json has diverged: true and stop_reason); 2 for bad "
+      "input.");
   cmd->callback([&runner, o] {
     runner.run = [o] {
       VehicleConfig vehicle;
@@ -56,12 +64,16 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
 
       lio::Odometry odom(rc.lio);
       lio::RunRecorder rec;
-      rec.attach(odom);
+      RunStatus status;
+      odom.set_scan_callback([&rec, &status](const lio::ScanResult& r, const OdometryState& s) {
+        rec.record(r, s);
+        status.record(r, s);
+      });
       // Progress by message index: the recording's index says how many IMU and LiDAR messages
       // there are (unknown for an unindexed or cut file: then only counts are shown).
       const std::optional<std::size_t> total_messages =
           io::open_bag(o->bag)->message_count({rc.source.imu_topic, rc.source.lidar_topic});
-      Progress progress("lio");
+      std::optional<Progress> progress(std::in_place, "lio");
       std::size_t messages = 0, scans_read = 0;
       double first_stamp = -1.0, last_stamp = -1.0;
       auto report_progress = [&](bool is_scan) {
@@ -69,19 +81,21 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
         if (is_scan) ++scans_read;
         const bool known = total_messages && *total_messages > 0;
         const double fraction = known ? static_cast<double>(messages) / *total_messages : 0.0;
-        if (known ? !progress.would_redraw(fraction) : !is_scan || scans_read % 10 != 0) return;
+        if (known ? !progress->would_redraw(fraction) : !is_scan || scans_read % 10 != 0) return;
         char detail[96];
         std::snprintf(detail, sizeof detail, "%d scans, %.1f s of data, %.1f ms/scan median",
                       rec.scans(), first_stamp < 0.0 ? 0.0 : last_stamp - first_stamp,
                       rec.ms_per_scan_median());
         if (known) {
-          progress.update(fraction, detail);
+          progress->update(fraction, detail);
         } else {
-          progress.show(detail);
+          progress->show(detail);
         }
       };
+      double last_imu_stamp = -1.0;
       auto on_imu = [&](const ImuSample& s) {
         odom.push_imu(s);
+        last_imu_stamp = s.stamp_s;
         report_progress(false);
       };
       auto on_scan = [&](const LidarScan& scan) {
@@ -91,6 +105,7 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
         report_progress(true);
       };
       const io::BagReadReport report = io::read_bag(o->bag, rc.source, on_imu, on_scan);
+      status.finish(last_imu_stamp);
       write_lio_outputs(o->out, odom, rec);
       // The same result for viewers: trajectory, tf, path and map in one MCAP file.
       const std::vector<io::TumPose> poses = tum_poses(rec);
@@ -107,7 +122,12 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       stats["lidar_messages"] = report.lidar_messages;
       stats["skipped_messages"] = report.skipped_messages;
       stats["truncated"] = report.truncated;
-      stats["stop_reason"] = report.stop_reason;
+      stats["stop_reason"] = run_stop_reason(report.stop_reason, status);
+      // The run status overrides the recorder's finite-only divergence test.
+      stats["diverged"] = status.diverged() || rec.diverged();
+      stats["scans_too_few_matches"] = status.scans_too_few_matches();
+      stats["scans_updated"] = status.scans_updated();
+      stats["longest_time_without_update_s"] = status.longest_time_without_update_s();
       stats["acc_in_g"] = report.acc_in_g;
       stats["lidar_type"] = report.lidar_type;
       write_json(o->out + "/stats.json", stats);
@@ -116,10 +136,22 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       std::snprintf(detail, sizeof detail, "%d scans, %.2f ms/scan median, %d degenerate",
                     odom.stats().scans_processed, rec.ms_per_scan_median(),
                     odom.stats().degenerate_scans);
-      progress.done(detail);
+      const bool diverged = status.diverged() || rec.diverged();
+      if (!diverged) progress->done(detail);
+      progress.reset();
       if (report.truncated) {
         std::fprintf(stderr, "lio: bag truncated: %s (processed what was readable)\n",
                      report.stop_reason.c_str());
+      }
+      if (diverged) {
+        std::fprintf(stderr,
+                     "lio: LOST TRACK %s; %s, %d of %d scans with too few matches, "
+                     "%.1f s longest without an update; outputs written to %s\n",
+                     status.divergence().empty() ? "(non-finite estimate)"
+                                                 : status.divergence().c_str(),
+                     detail, status.scans_too_few_matches(), status.scans(),
+                     status.longest_time_without_update_s(), o->out.c_str());
+        return kExitFailure;
       }
       return kExitOk;
     };

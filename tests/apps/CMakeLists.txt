@@ -34,3 +34,11 @@ set_tests_properties(apps_bench_localization_laps PROPERTIES LABELS apps TIMEOUT
 # `earol bench localization --mode earol,baseline`: both modes over one recording equal separate runs (~10 s).
 add_test(NAME apps_bench_localization_modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_localization_modes.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_localization_modes)
 set_tests_properties(apps_bench_localization_modes PROPERTIES LABELS apps TIMEOUT 120)
+# RunStatus: when an `earol lio` run counts as diverged or lost (unit tests of apps/earol/run_status.cpp).
+earol_add_test(test_apps_run_status MODULE apps
+               SOURCES test_run_status.cpp ${PROJECT_SOURCE_DIR}/apps/earol/run_status.cpp
+               LIBS earol::lio)
+target_include_directories(test_apps_run_status PRIVATE ${PROJECT_SOURCE_DIR}/apps/earol)
+# `earol lio` on a recording whose LiDAR goes blank: exit 1, diverged, stop_reason, outputs (~3 s).
+add_test(NAME apps_lio_lost_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_lost_track.sh $<TARGET_FILE:earol_app> ${PROJECT_SOURCE_DIR}/tests/io/ros2_bag_tool.py ${CMAKE_CURRENT_BINARY_DIR}/lio_lost_track)
+set_tests_properties(apps_lio_lost_track PROPERTIES LABELS apps TIMEOUT 120)

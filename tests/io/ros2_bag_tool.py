@@ -10,6 +10,10 @@ C++ code, using only the Python standard library (sqlite3, struct, zlib for CRC-
   mcap2db3 IN.mcap OUT_DIR
       convert an MCAP file (uncompressed chunks, every chunk CRC checked) into a rosbag2 folder:
       OUT_DIR/metadata.yaml and OUT_DIR/<name>_0.db3 with the real rosbag2 SQLite schema.
+  thin IN.mcap OUT.mcap AFTER_S N
+      copy an MCAP recording (uncompressed chunks), keeping only the first N points of every
+      livox_ros_driver2/msg/CustomMsg whose header stamp is more than AFTER_S after the first
+      message's log time: a LiDAR that goes (almost) blank mid-recording.
   dump IN.mcap
       print what an MCAP file holds: per channel topic, schema name, encoding and message
       count; chunk and CRC figures; the summary's statistics; and the decoded fields of the
@@ -382,6 +386,46 @@ def mcap2db3(src, folder):
     write_metadata(folder, name, topics, rows)
 
 
+def thin_custom_msg(data, keep):
+    """The CustomMsg `data` with only its first `keep` points (point_num and length set)."""
+    r = CdrIn(data)
+    r.prim("i"), r.prim("I"), r.string()
+    r.prim("Q")
+    num_pos = r.p + ((4 - (r.p - 4) % 4) % 4)
+    r.prim("I")
+    for _ in range(4):
+        r.prim("B")
+    len_pos = r.p + ((4 - (r.p - 4) % 4) % 4)
+    n = r.prim("I")
+    keep = min(keep, n)
+    for _ in range(keep):
+        r.prim("I"), r.prim("f"), r.prim("f"), r.prim("f"), r.prim("B"), r.prim("B"), r.prim("B")
+    out = bytearray(data[:r.p])
+    struct.pack_into("<I", out, num_pos, keep)
+    struct.pack_into("<I", out, len_pos, keep)
+    return bytes(out)
+
+
+def thin(src, dst, after_s, keep):
+    schemas, channels, messages, _ = read_mcap(src)
+    ids = sorted(channels)
+    index = {cid: i for i, cid in enumerate(ids)}
+    topics = [(channels[c][0], channels[c][1]) for c in ids]
+    t0 = messages[0][0] if messages else 0
+    rows = []
+    thinned = 0
+    for t, cid, b in messages:
+        if channels[cid][1] == "livox_ros_driver2/msg/CustomMsg":
+            r = CdrIn(b)
+            stamp = r.prim("i") * 1000000000 + r.prim("I")
+            if stamp - t0 > after_s * 1e9:
+                b = thin_custom_msg(b, keep)
+                thinned += 1
+        rows.append((t, index[cid], b))
+    write_mcap(dst, topics, rows)
+    print("thinned", thinned)
+
+
 def dump(path):
     _, channels, messages, info = read_mcap(path)
     counts = {}
@@ -481,6 +525,8 @@ def main(argv):
                        chunk_bytes=chunk_bytes)
     elif len(argv) == 4 and argv[1] == "mcap2db3":
         mcap2db3(argv[2], argv[3])
+    elif len(argv) == 6 and argv[1] == "thin":
+        thin(argv[2], argv[3], float(argv[4]), int(argv[5]))
     elif len(argv) == 3 and argv[1] == "dump":
         dump(argv[2])
     else:
