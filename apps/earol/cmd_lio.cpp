@@ -1,7 +1,8 @@
 // `earol lio --bag X [--config FILE] --out DIR`: run the LiDAR-inertial odometry over a
 // recording (ROS 1 bag, rosbag2 folder, .db3 or .mcap) as fast as it goes and write
 // DIR/trajectory.tum (T_world_body), DIR/map.pcd (the separate downsampled global map),
-// DIR/stats.json and DIR/result.mcap (trajectory, tf, path and map for viewers).
+// DIR/stats.json and DIR/result.mcap (trajectory, tf, path and map for viewers; DIR/result.bag
+// with --format ros1).
 // Exit status: 0 for a run that kept track, 1 (kExitFailure) for a run that diverged or lost
 // track (every output is still written; stats.json says why in `stop_reason`), 2 for bad input.
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "earol/io/bag_reader.hpp"
 #include "earol/io/lio_yaml.hpp"
 #include "earol/io/mcap_results.hpp"
+#include "earol/io/ros1_results.hpp"
 #include "earol/io/rosbag.hpp"
 #include "earol/io/vehicle_config.hpp"
 #include "earol/lio/odometry.hpp"
@@ -26,7 +28,8 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
   CLI::App* cmd =
       app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 or ROS 2 recording");
   struct Options {
-    std::string bag, config, out, json, platform, mount = "tilted", mode = "earol";
+    std::string bag, config, out, json, platform, mount = "tilted", mode = "earol",
+                format = "mcap";
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--bag", o->bag,
@@ -43,6 +46,9 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--mode", o->mode,
                   "earol (paper additions on) or baseline (FAST-LIO2-equivalent)")
       ->check(CLI::IsMember({"earol", "baseline"}));
+  cmd->add_option("--format", o->format,
+                  "result file for viewers: mcap (DIR/result.mcap, ROS 2) or ros1 (DIR/result.bag)")
+      ->check(CLI::IsMember({"mcap", "ros1"}));
   cmd->add_option("--json", o->json, "also write stats.json's content here");
   cmd->footer(
       "Exit status: 0 when the run kept track; 1 when it diverged or lost track (position std "
@@ -107,13 +113,17 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       const io::BagReadReport report = io::read_bag(o->bag, rc.source, on_imu, on_scan);
       status.finish(last_imu_stamp);
       write_lio_outputs(o->out, odom, rec);
-      // The same result for viewers: trajectory, tf, path and map in one MCAP file.
+      // The same result for viewers: trajectory, tf, path and map in one MCAP file or bag.
       const std::vector<io::TumPose> poses = tum_poses(rec);
       if (!poses.empty()) {
         std::vector<Eigen::Vector3f> map;
         for (const Eigen::Vector3d& p : odom.global_map_points()) map.push_back(p.cast<float>());
-        io::write_lio_result_mcap(o->out + "/result.mcap", poses,
-                                  odom.T_body_imu() * rc.lio.T_imu_lidar, map);
+        const Eigen::Isometry3d T_body_lidar = odom.T_body_imu() * rc.lio.T_imu_lidar;
+        if (o->format == "ros1") {
+          io::write_lio_result_bag(o->out + "/result.bag", poses, T_body_lidar, map);
+        } else {
+          io::write_lio_result_mcap(o->out + "/result.mcap", poses, T_body_lidar, map);
+        }
       }
       nlohmann::json stats = lio_stats_json(odom, rec);
       stats["bag"] = o->bag;

@@ -12,6 +12,7 @@ if(TARGET earol_deps::rosbag)
   earol_add_test(test_io_rosbag MODULE io SOURCES test_rosbag.cpp LIBS earol::io earol_deps::rosbag)
 endif()
 earol_add_test(test_io_lio_yaml MODULE io SOURCES test_lio_yaml.cpp LIBS earol::io)
+earol_add_test(test_io_ros1_results MODULE io SOURCES test_ros1_results.cpp LIBS earol::io)
 # ROS 2 recordings: files from the test-side writer (ros2_bag_tool.py), chunks compressed here
 # with Debian's zstd and lz4 as independent encoders.
 earol_add_test(test_io_ros2_bag MODULE io SOURCES test_ros2_bag.cpp
@@ -25,6 +26,13 @@ if(TARGET earol_app AND TARGET earol_deps::rosbag)
                    ${CMAKE_CURRENT_BINARY_DIR}/ros2_lio_same_trajectory)
   set_tests_properties(io_ros2_lio_same_trajectory PROPERTIES LABELS io TIMEOUT 300
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # `earol lio --format ros1`: result.bag read by `rosbag info` and python3-rosbag (~5 s).
+  add_test(NAME io_lio_result_bag
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros1_result_bag.sh
+                   $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_SOURCE_DIR}/ros1_result_check.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/lio_result_bag)
+  set_tests_properties(io_lio_result_bag PROPERTIES LABELS io TIMEOUT 120
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} SKIP_REGULAR_EXPRESSION "SKIP:")
 endif()
 # Bad input to the ROS 2 options: exit code 2 and a one-line reason (tests/apps/cli_check.sh).
 if(TARGET earol_app)
@@ -34,7 +42,8 @@ if(TARGET earol_app)
       "io_cli_lio_not_a_recording|not a recording earol reads|lio;--bag;${CMAKE_CURRENT_BINARY_DIR}/not_a_recording.mcap;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out"
       "io_cli_lio_empty_folder|no metadata.yaml|lio;--bag;${CMAKE_CURRENT_BINARY_DIR}/empty_folder;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out"
       "io_cli_record_compression_needs_mcap|--compression applies to --format mcap|record;--world;maze;--compression;zstd;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out.bag"
-      "io_cli_record_unknown_format|--format|record;--world;maze;--format;db3;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out.db3")
+      "io_cli_record_unknown_format|--format|record;--world;maze;--format;db3;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out.db3"
+      "io_cli_lio_unknown_format|--format|lio;--bag;${CMAKE_CURRENT_BINARY_DIR}/not_a_recording.mcap;--format;db3;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_out")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 name)
     list(GET parts 1 text)
