@@ -131,6 +131,7 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       stats["imu_messages"] = report.imu_messages;
       stats["lidar_messages"] = report.lidar_messages;
       stats["skipped_messages"] = report.skipped_messages;
+      stats["tag_filtered_points"] = report.tag_filtered_points;
       stats["truncated"] = report.truncated;
       stats["stop_reason"] = run_stop_reason(report.stop_reason, status);
       // The run status overrides the recorder's finite-only divergence test.

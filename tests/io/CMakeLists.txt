@@ -26,6 +26,12 @@ if(TARGET earol_app AND TARGET earol_deps::rosbag)
                    ${CMAKE_CURRENT_BINARY_DIR}/ros2_lio_same_trajectory)
   set_tests_properties(io_ros2_lio_same_trajectory PROPERTIES LABELS io TIMEOUT 300
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # One sign for the IMU–LiDAR time offset, FAST-LIO's, in the bag reader and the odometry (~4 s).
+  add_test(NAME io_lio_time_offset_sign
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_time_offset_sign.sh
+                   $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/lio_time_offset_sign)
+  set_tests_properties(io_lio_time_offset_sign PROPERTIES LABELS io TIMEOUT 120
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # `earol lio --format ros1`: result.bag read by `rosbag info` and python3-rosbag (~5 s).
   add_test(NAME io_lio_result_bag
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros1_result_bag.sh

@@ -208,6 +208,15 @@ TEST(LioYaml, OnlyTheKeysOfTheFileChangeTheDefaults) {
   EXPECT_EQ(rc.lio.max_iteration, 7);
 }
 
+TEST(LioYaml, LivoxTagFilterIsOnByDefaultAndAPreprocessKey) {
+  EXPECT_TRUE(LioRunConfig{}.source.livox_tag_filter);
+  const LioRunConfig off =
+      load_lio_config(write_temp("tags_off", "preprocess:\n  livox_tag_filter: false\n"), {});
+  EXPECT_FALSE(off.source.livox_tag_filter);
+  const LioRunConfig kept = load_lio_config(write_temp("tags_default", "preprocess:\n  blind: 0.3\n"), {});
+  EXPECT_TRUE(kept.source.livox_tag_filter);
+}
+
 TEST(LioYaml, ShippedConfigsLoad) {
   for (const char* name : {"mid360_tilted", "mid360_upright", "fastlio_baseline"}) {
     const std::string path =

@@ -18,6 +18,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
+#include "earol/io/mcap.hpp"
 #include "earol/io/rosbag.hpp"
 
 // The older livox_ros_driver CustomMsg (CustomPoint without `tag`), encoded by hand here.
@@ -471,6 +472,54 @@ TEST(Rosbag, CloudWithoutPointTimeIsAnErrorUnlessAllowed) {
   ASSERT_EQ(back.scans.size(), 1u);
   EXPECT_EQ(back.scans[0].points.size(), 100u);
   EXPECT_EQ(back.scans[0].duration_s, 0.0);
+}
+
+// CustomMsg tag bits 4–5: FAST-LIO keeps 00 and 01 and drops 10 and 11; so does the reader by
+// default, in ROS 1 bags and MCAP (CDR) alike, and keeps every point when the filter is off.
+TEST(Rosbag, LivoxNoiseTagsAreFilteredAsFastLioDoesUnlessTurnedOff) {
+  std::vector<ImuSample> imu = make_imu(60, 1);
+  std::vector<LidarScan> scans = make_scans(3, 400, 2);
+  std::size_t keep = 0, drop = 0;
+  for (LidarScan& scan : scans) {
+    for (std::size_t i = 0; i < scan.points.size(); ++i) {
+      // All four values of bits 4–5, with low bits set too (confidence flags).
+      const int bits45 = static_cast<int>((i * 7) % 4);
+      scan.points[i].tag = static_cast<std::uint8_t>((bits45 << 4) | (i % 4));
+      (bits45 <= 1 ? keep : drop) += 1;
+    }
+  }
+  const std::string ros1 = temp_path("tags.bag"), mcap = temp_path("tags.mcap");
+  {
+    earol::io::BagWriter bag(ros1);
+    earol::io::McapWriter m(mcap);
+    for (int s = 0; s < 3; ++s) {
+      for (int k = 0; k < 20; ++k) {
+        bag.write_imu("/livox/imu", imu[20 * s + k], true);
+        m.write_imu("/livox/imu", imu[20 * s + k], true);
+      }
+      bag.write_livox("/livox/lidar", scans[s]);
+      m.write_livox("/livox/lidar", scans[s]);
+    }
+    bag.close();
+    m.close();
+  }
+  for (const std::string& path : {ros1, mcap}) {
+    SCOPED_TRACE(path);
+    const ReadBack filtered = read_back(path);
+    std::size_t points = 0;
+    for (const LidarScan& scan : filtered.scans) {
+      points += scan.points.size();
+      for (const LidarPoint& p : scan.points) EXPECT_LT(p.tag & 0x30, 0x20) << int(p.tag);
+    }
+    EXPECT_EQ(points, keep);
+    EXPECT_EQ(filtered.report.tag_filtered_points, drop);
+    BagSourceConfig off;
+    off.livox_tag_filter = false;
+    const ReadBack all = read_back(path, off);
+    ASSERT_EQ(all.scans.size(), scans.size());
+    for (std::size_t s = 0; s < scans.size(); ++s) expect_same_scan(all.scans[s], scans[s]);
+    EXPECT_EQ(all.report.tag_filtered_points, 0u);
+  }
 }
 
 TEST(Rosbag, OlderCustomMsgWithoutTagIsRead) {

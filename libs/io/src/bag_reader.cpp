@@ -261,6 +261,16 @@ class SensorDispatcher {
           case Kind::kLivox:
             e.scan = is_cdr(c) ? detail::decode_livox_cdr(m.data, m.size)
                                : detail::decode_livox(m.data, m.size, true);
+            if (config_.livox_tag_filter) {
+              // FAST-LIO keeps (tag & 0x30) == 0x00 or 0x10: first return, or a second one
+              // not flagged as noise; 0x20 and 0x30 are dropped.
+              auto& pts = e.scan.points;
+              const std::size_t before = pts.size();
+              pts.erase(std::remove_if(pts.begin(), pts.end(),
+                                       [](const LidarPoint& p) { return (p.tag & 0x30) >= 0x20; }),
+                        pts.end());
+              report_.tag_filtered_points += before - pts.size();
+            }
             break;
           case Kind::kLivoxNoTag:
             e.scan = detail::decode_livox(m.data, m.size, false);

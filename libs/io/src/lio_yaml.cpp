@@ -146,6 +146,7 @@ void read_fast_lio(YamlReader& root, LioRunConfig& out, bool ros2) {
     accept<int>(y, "scan_line");
     accept<int>(y, "scan_rate");
     accept<int>(y, "timestamp_unit");
+    y.read("livox_tag_filter", out.source.livox_tag_filter);
     bool deskew = out.source.require_point_time;
     y.read("require_point_time", deskew);
     out.source.require_point_time = deskew;

@@ -130,7 +130,7 @@ void Odometry::push_scan(const LidarScan& scan_in) {
     return;
   }
   LidarScan scan = scan_in;
-  scan.stamp_s -= config_.lidar_time_offset_s;
+  scan.stamp_s += config_.lidar_time_offset_s;  // FAST-LIO's sign: IMU clock − LiDAR clock
   if (!std::isfinite(scan.stamp_s) || !std::isfinite(scan.duration_s) ||
       scan.duration_s < 0.0 || scan.end_stamp_s() <= t_core_ ||
       scan.end_stamp_s() <= last_scan_end_s_) {

@@ -91,7 +91,14 @@ struct BagSourceConfig {
   /// Unit of linear_acceleration; kAuto: g when the first samples' mean norm is below 4.9
   /// (half of 1 g in m/s²), m/s² otherwise.
   AccUnit acc_unit = AccUnit::kAuto;
-  double lidar_time_offset_s = 0.0;  ///< added to LiDAR stamps to put them on the IMU clock [s]
+  /// IMU clock − LiDAR clock [s], added to LiDAR stamps to put them on the IMU clock: FAST-LIO's
+  /// common/time_offset_lidar_to_imu (which subtracts it from the IMU stamps instead), and
+  /// lio::Config::lidar_time_offset_s means the same.
+  double lidar_time_offset_s = 0.0;
+  /// Drop livox CustomMsg points whose tag bits 4–5 (return number / noise flag) are 10 or 11
+  /// and keep 00 and 01, as FAST-LIO does (default on; YAML preprocess/livox_tag_filter).
+  /// PointCloud2 and the older CustomMsg without tag are never filtered.
+  bool livox_tag_filter = true;
   /// A PointCloud2 without a per-point time field is an error unless false (then all offsets 0).
   bool require_point_time = true;
   void validate() const;
@@ -102,6 +109,7 @@ struct BagReadReport {
   std::size_t imu_messages = 0;      ///< delivered IMU samples
   std::size_t lidar_messages = 0;    ///< delivered scans
   std::size_t skipped_messages = 0;  ///< messages on the topics that could not be decoded
+  std::size_t tag_filtered_points = 0;  ///< CustomMsg points dropped by livox_tag_filter
   bool truncated = false;            ///< the file ended early or was not indexed
   std::string stop_reason;  ///< where and why reading stopped early (empty: read to the end)
   std::vector<std::string> available_topics;  ///< every topic of the bag, "name (type)"

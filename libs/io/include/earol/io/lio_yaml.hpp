@@ -3,8 +3,10 @@
 /// YAML → `earol::lio::Config` and the bag source, in FAST-LIO's file layout where the keys
 /// mean the same thing, plus an `earol:` section for everything FAST-LIO does not have.
 ///
-///   common:     lid_topic, imu_topic, time_offset_lidar_to_imu [s], acc_unit (g | m/s2 | auto)
-///   preprocess: blind [m], point_filter_num; lidar_type, scan_line, scan_rate,
+///   common:     lid_topic, imu_topic, time_offset_lidar_to_imu [s] (IMU clock − LiDAR
+///               clock, as FAST-LIO: added to LiDAR stamps), acc_unit (g | m/s2 | auto)
+///   preprocess: blind [m], point_filter_num, livox_tag_filter (earol's: true (default)
+///               drops CustomMsg points with tag bits 4–5 = 10 or 11, as FAST-LIO); lidar_type, scan_line, scan_rate,
 ///               timestamp_unit are accepted (the bag reader detects the format itself)
 ///   mapping:    acc_cov [(m/s²)²], gyr_cov [(rad/s)²], b_acc_cov, b_gyr_cov (per-sample
 ///               variances, FAST-LIO semantics), extrinsic_T [m] (LiDAR in the IMU frame),

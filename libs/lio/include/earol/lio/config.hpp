@@ -23,7 +23,9 @@ struct Config {
   Eigen::Isometry3d T_body_imu = Eigen::Isometry3d::Identity();
   /// Pose of the LiDAR in the IMU frame (FAST-LIO extrinsic_T / extrinsic_R).
   Eigen::Isometry3d T_imu_lidar = Eigen::Isometry3d::Identity();
-  double lidar_time_offset_s = 0.0;  ///< LiDAR clock − IMU clock; subtracted from scan stamps [s]
+  /// IMU clock − LiDAR clock [s], added to scan stamps (FAST-LIO's time_offset_lidar_to_imu and
+  /// io::BagSourceConfig::lidar_time_offset_s mean the same).
+  double lidar_time_offset_s = 0.0;
   double blind_m = 0.3;              ///< returns closer than this are dropped (preprocess/blind) [m]
   double max_range_m = 100.0;        ///< returns farther than this are dropped [m]
   int point_stride = 1;              ///< keep every n-th return (FAST-LIO point_filter_num)
