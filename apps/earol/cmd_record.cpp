@@ -18,14 +18,16 @@
 #include "earol/io/world_yaml.hpp"
 #include "earol/sim/flight_path.hpp"
 #include "earol/sim/recording.hpp"
+#include "world_loading.hpp"
 
 namespace earol::app {
 
 namespace {
 
 struct RecordOptions {
-  std::string world = "maze";
+  WorldOptions world_options;
   std::string path;
+  std::string path_anchor = "none";
   std::string mount = "tilted";
   std::string config;
   std::string out;
@@ -75,7 +77,8 @@ std::size_t write_recording(Writer& bag, const sim::Recording& rec, bool acc_in_
   return points;
 }
 
-sim::FlightPath make_path(const RecordOptions& o, const io::LoadedWorld& loaded) {
+sim::FlightPath make_path(const RecordOptions& o, const io::LoadedWorld& loaded,
+                          const VehicleConfig& vehicle) {
   const sim::World& world = loaded.world;
   sim::FlightPathConfig cfg;
   const Eigen::Vector3d start = world.info().start_p_world;
@@ -86,19 +89,11 @@ sim::FlightPath make_path(const RecordOptions& o, const io::LoadedWorld& loaded)
       cfg.cruise_speed_mps = loaded.path_speed_mps;
       return sim::FlightPath::from_waypoints(loaded.path_waypoints, cfg);
     }
-    throw Error("world '" + o.world + "' has no built-in flight path: pass --path NAME|FILE.tum "
+    throw Error("world '" + o.world_options.world + "' has no built-in flight path: pass --path NAME|FILE.tum "
                 "or add `path: {waypoints: [...]}` to the world file");
   }
   if (ends_with(o.path, ".tum") || ends_with(o.path, ".txt")) {
-    const std::vector<io::TumPose> tum = io::read_tum(o.path);
-    std::vector<sim::StampedPose> poses;
-    poses.reserve(tum.size());
-    for (const io::TumPose& p : tum) poses.push_back(sim::StampedPose{p.stamp_s, p.T});
-    try {
-      return sim::FlightPath::from_poses(poses, Eigen::Vector3d(start.x(), start.y(), cfg.ground_height_m), cfg);
-    } catch (const Error& e) {
-      throw Error(o.path + ": " + e.what());
-    }
+    return load_tum_flight_path(o.path, o.path_anchor, loaded, vehicle);
   }
   return sim::FlightPath::builtin(o.path, o.seed, cfg);
 }
@@ -114,8 +109,8 @@ int run_record(const RecordOptions& o) {
               "--format must be ros1 or mcap, got '" << o.format << "'");
   EAROL_CHECK(o.format == "mcap" || o.compression == "none",
               "--compression applies to --format mcap only (ROS 1 bags are written uncompressed)");
-  const io::LoadedWorld loaded = io::load_world(o.world);
-  const sim::FlightPath path = make_path(o, loaded);
+  const io::LoadedWorld loaded = load_user_world(o.world_options);
+  const sim::FlightPath path = make_path(o, loaded, vehicle);
 
   sim::RecordConfig rc;
   rc.seed = o.seed;
@@ -157,6 +152,7 @@ int run_record(const RecordOptions& o) {
     j["format"] = o.format;
     j["gt_tum"] = gt;
     j["world"] = loaded.world.info().name;
+    j["world_outliers_removed"] = loaded.outliers_removed;
     j["mount"] = o.mount;
     j["seed"] = o.seed;
     j["duration_s"] = sim_s;
@@ -182,10 +178,17 @@ void add_record_command(CLI::App& app, CommandRunner& runner) {
   CLI::App* cmd = app.add_subcommand(
       "record",
       "Fly a simulated MID360 + IMU through a world and write a ROS 1 bag or MCAP file and X.gt.tum");
-  cmd->add_option("--world", o->world, "maze | outdoor | open_field | FILE.yaml | FILE.pcd")
+  cmd->add_option("--world", o->world_options.world,
+                  "maze | outdoor | open_field | FILE.yaml | FILE.pcd")
       ->capture_default_str();
+  add_world_file_options(cmd, o->world_options);
   cmd->add_option("--path", o->path,
                   "flight path: a built-in name or a TUM file (default: the world's own path)");
+  cmd->add_option("--path-anchor", o->path_anchor,
+                  "TUM paths: none flies the poses where they are (world frame); start moves the "
+                  "first pose above the world's start and lifts the path clear of the ground")
+      ->check(CLI::IsMember({"none", "start"}))
+      ->capture_default_str();
   cmd->add_option("--mount", o->mount, "LiDAR mount: tilted | upright")
       ->check(CLI::IsMember({"tilted", "upright"}))
       ->capture_default_str();

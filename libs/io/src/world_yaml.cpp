@@ -228,18 +228,38 @@ LoadedWorld load_world_yaml(const std::string& path) {
   return parse_world_yaml(text.str(), path, base.empty() ? "." : base);
 }
 
-LoadedWorld load_world_pcd(const std::string& path, double voxel_m) {
+void PointCloudWorldOptions::validate() const {
+  EAROL_CHECK(std::isfinite(voxel_m) && voxel_m > 0.0,
+              "point-cloud world: voxel_m (--world-voxel-m) must be > 0, got " << voxel_m);
+  EAROL_CHECK(outlier_neighbours >= 1,
+              "point-cloud world: outlier_neighbours must be >= 1, got " << outlier_neighbours);
+  EAROL_CHECK(std::isfinite(outlier_std_ratio) && outlier_std_ratio > 0.0,
+              "point-cloud world: outlier_std_ratio must be > 0, got " << outlier_std_ratio);
+  EAROL_CHECK(std::isnan(ground_z) || std::abs(ground_z) < 1e5,
+              "point-cloud world: ground_z (--ground-z) must be a height below 1e5 m, got "
+                  << ground_z);
+}
+
+LoadedWorld load_world_pcd(const std::string& path, const PointCloudWorldOptions& options) {
+  options.validate();
   std::vector<Eigen::Vector3f> points = read_pcd_points(path);
   EAROL_CHECK(!points.empty(), path << ": point-cloud world has no points");
   LoadedWorld out;
+  if (options.remove_outliers && points.size() > static_cast<std::size_t>(options.outlier_neighbours)) {
+    points = remove_statistical_outliers(points, options.outlier_neighbours,
+                                         options.outlier_std_ratio, &out.outliers_removed);
+    EAROL_CHECK(!points.empty(), path << ": no points left after outlier removal");
+  }
   sim::World& w = out.world;
   sim::GroundConfig ground;
-  ground.enabled = false;  // the cloud holds its own ground
+  ground.enabled = !std::isnan(options.ground_z);  // else the cloud holds its own ground
+  if (ground.enabled) ground.height_m = options.ground_z;
   w.set_ground(ground);
   try {
-    w.add_point_cloud(points, voxel_m);
+    w.add_point_cloud(points, options.voxel_m);
   } catch (const Error& e) {
-    throw Error(path + ": " + e.what());
+    throw Error(path + ": " + e.what() + " (--world-voxel-m sets the voxel" +
+                (options.remove_outliers ? ")" : "; far outliers: leave outlier removal on)"));
   }
   Eigen::AlignedBox3d box;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -257,13 +277,17 @@ LoadedWorld load_world_pcd(const std::string& path, double voxel_m) {
     if ((p.head<2>().cast<double>() - mean.head<2>()).norm() < 2.0) z_low = std::min(z_low, static_cast<double>(p.z()));
   }
   if (z_low == box.max().z()) z_low = box.min().z();
+  if (ground.enabled) {
+    z_low = options.ground_z;
+    info.bounds.extend(Eigen::Vector3d(box.min().x(), box.min().y(), options.ground_z));
+  }
   info.start_p_world = Eigen::Vector3d(mean.x(), mean.y(), z_low);
   return out;
 }
 
-LoadedWorld load_world(const std::string& name_or_file) {
+LoadedWorld load_world(const std::string& name_or_file, const PointCloudWorldOptions& pcd) {
   if (ends_with(name_or_file, ".yaml") || ends_with(name_or_file, ".yml")) return load_world_yaml(name_or_file);
-  if (ends_with(name_or_file, ".pcd")) return load_world_pcd(name_or_file);
+  if (ends_with(name_or_file, ".pcd")) return load_world_pcd(name_or_file, pcd);
   LoadedWorld out;
   out.world = sim::World::builtin(name_or_file);  // lists the known names otherwise
   out.builtin = true;

@@ -422,8 +422,11 @@ FlightPath FlightPath::from_poses(const std::vector<StampedPose>& poses,
   double z_min = poses.front().T_world_body.translation().z();
   for (const StampedPose& p : poses) z_min = std::min(z_min, p.T_world_body.translation().z());
   const Eigen::Vector3d p0 = poses.front().T_world_body.translation();
-  const Eigen::Vector3d shift(start_world.x() - p0.x(), start_world.y() - p0.y(),
-                              config.ground_height_m + config.min_altitude_m - z_min);
+  const Eigen::Vector3d shift =
+      config.keep_poses_in_place
+          ? Eigen::Vector3d::Zero()
+          : Eigen::Vector3d(start_world.x() - p0.x(), start_world.y() - p0.y(),
+                            config.ground_height_m + config.min_altitude_m - z_min);
 
   // Heading: the body x axis projected on the ground, when the body z axis is mostly up
   // (earol's FLU convention); otherwise (e.g. EuRoC's IMU frame) the direction of travel.
@@ -466,7 +469,13 @@ FlightPath FlightPath::from_poses(const std::vector<StampedPose>& poses,
     for (std::size_t i = 0; i < first; ++i) y[3][i] = y[3][first];
   }
 
-  // Knots: local polynomial fits give position, velocity, acceleration and jerk.
+  // Knots: local polynomial fits give position, velocity, acceleration and jerk. The degree-4
+  // fit needs 6 samples in its window, also one-sided at the ends: sparse poses widen it to
+  // 6 median spacings (the median is robust to a few gaps).
+  std::vector<double> gaps(poses.size() - 1);
+  for (std::size_t i = 1; i < poses.size(); ++i) gaps[i - 1] = t[i] - t[i - 1];
+  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+  const double half_window = std::max(config.smoothing_window_s, 6.0 * gaps[gaps.size() / 2]);
   std::vector<double> times;
   std::vector<Eigen::Matrix<double, 3, 4>> knots;
   std::vector<Eigen::Vector4d> yaws;
@@ -475,10 +484,10 @@ FlightPath FlightPath::from_poses(const std::vector<StampedPose>& poses,
   for (int j = 0; j < n_knots; ++j) {
     const double tk = std::min(j * config.knot_interval_s, span);
     Eigen::Matrix<double, 3, 4> k;
-    for (int d = 0; d < 3; ++d) k.row(d) = local_fit(t, y[d], tk, config.smoothing_window_s).transpose();
+    for (int d = 0; d < 3; ++d) k.row(d) = local_fit(t, y[d], tk, half_window).transpose();
     times.push_back(config.takeoff_s + tk);
     knots.push_back(k);
-    yaws.push_back(local_fit(t, y[3], tk, config.smoothing_window_s));
+    yaws.push_back(local_fit(t, y[3], tk, half_window));
   }
   // Take-off from rest below the first knot, landing to rest below the last.
   times.insert(times.begin(), 0.0);
@@ -488,6 +497,57 @@ FlightPath FlightPath::from_poses(const std::vector<StampedPose>& poses,
   knots.push_back(rest_at(Eigen::Vector3d(knots.back()(0, 0), knots.back()(1, 0), ground_z)));
   yaws.push_back(yaw_rest(yaws.back()[0]));
   return from_knots(times, knots, yaws);
+}
+
+FlightPathPeaks flight_path_peaks(const FlightPath& path) {
+  FlightPathPeaks peaks;
+  const double duration = path.duration_s();
+  const int n = static_cast<int>(std::ceil(duration / 0.01));
+  for (int i = 0; i <= n; ++i) {
+    const double ts = std::min(duration, 0.01 * i);
+    const KinematicState s = path.evaluate(ts);
+    const double rate = s.omega_body.norm();
+    const double force = (s.a_world + Eigen::Vector3d(0.0, 0.0, kGravity)).norm();
+    if (rate > peaks.max_body_rate_rads) {
+      peaks.max_body_rate_rads = rate;
+      peaks.max_body_rate_at_s = ts;
+    }
+    if (force > peaks.max_specific_force_mps2) {
+      peaks.max_specific_force_mps2 = force;
+      peaks.max_specific_force_at_s = ts;
+    }
+    peaks.max_speed_mps = std::max(peaks.max_speed_mps, s.v_world.norm());
+  }
+  return peaks;
+}
+
+void check_flight_feasible(const FlightPath& path, const FlightLimits& limits) {
+  EAROL_CHECK(limits.max_body_rate_rads > 0.0 && limits.max_specific_force_mps2 > kGravity,
+              "flight limits: the body rate must be > 0 and the specific force above 1 g");
+  const double duration = path.duration_s();
+  const int n = static_cast<int>(std::ceil(duration / 0.01));
+  for (int i = 0; i <= n; ++i) {
+    const double ts = std::min(duration, 0.01 * i);
+    const KinematicState s = path.evaluate(ts);
+    const double rate = s.omega_body.norm();
+    const double force = (s.a_world + Eigen::Vector3d(0.0, 0.0, kGravity)).norm();
+    if (!(rate <= limits.max_body_rate_rads)) {
+      std::ostringstream m;
+      m.precision(4);
+      m << "path infeasible at t = " << ts << " s of the flight: body rate " << rate * 180.0 / kPi
+        << " deg/s beyond the platform's " << limits.max_body_rate_rads * 180.0 / kPi
+        << " deg/s (slow the path down or smooth it)";
+      throw Error(m.str());
+    }
+    if (!(force <= limits.max_specific_force_mps2)) {
+      std::ostringstream m;
+      m.precision(4);
+      m << "path infeasible at t = " << ts << " s of the flight: acceleration needs "
+        << force << " m/s^2 of thrust beyond the platform's " << limits.max_specific_force_mps2
+        << " m/s^2 (slow the path down or smooth it)";
+      throw Error(m.str());
+    }
+  }
 }
 
 std::vector<std::string> FlightPath::builtin_names() { return {"maze", "outdoor", "open_field"}; }

@@ -32,6 +32,9 @@ struct FlightPathConfig {
   double knot_interval_s = 0.25;  ///< poses: spline knot spacing after smoothing [s]
   double smoothing_window_s = 0.5;  ///< poses: half-width of the local polynomial fit [s]
   double min_altitude_m = 0.5;    ///< poses: lift the path so it stays this far above ground [m]
+  /// poses: fly them where they are (no shift, no lift; the ground is ground_height_m under
+  /// the first and last pose) instead of moving the first above `start_world`.
+  bool keep_poses_in_place = false;
 
   void validate() const;
 };
@@ -45,6 +48,26 @@ struct PathPerturbation {
   /// seed 0 = no perturbation; otherwise ±0.2 m start, ±5 % speed, ±0.1 m altitude.
   static PathPerturbation from_seed(std::uint64_t seed);
 };
+
+/// What a platform can fly: body rate and the specific force its thrust can produce.
+struct FlightLimits {
+  double max_body_rate_rads = 6.0;  ///< |ω| [rad/s]
+  double max_specific_force_mps2 = 26.7;  ///< |a + g·ẑ| = thrust / mass at full throttle [m/s²]
+};
+
+class FlightPath;
+
+/// Peak figures of a path, sampled every 10 ms.
+struct FlightPathPeaks {
+  double max_body_rate_rads = 0.0, max_body_rate_at_s = 0.0;
+  double max_specific_force_mps2 = 0.0, max_specific_force_at_s = 0.0;
+  double max_speed_mps = 0.0;
+};
+FlightPathPeaks flight_path_peaks(const FlightPath& path);
+
+/// Throws earol::Error naming the time and value where `path` first goes beyond `limits`
+/// (body rate in °/s, specific force in m/s²), and what to do.
+void check_flight_feasible(const FlightPath& path, const FlightLimits& limits);
 
 class FlightPath {
  public:
@@ -61,9 +84,12 @@ class FlightPath {
   static FlightPath from_waypoints(const std::vector<Eigen::Vector3d>& waypoints_world,
                                    const FlightPathConfig& config = {});
 
-  /// Fly a recorded trajectory (e.g. a TUM file) kinematically. The poses are shifted so the
-  /// first lies above `start_world` (its z is taken as the ground); their yaw is kept, roll
-  /// and pitch follow from flatness. Throws on fewer than 2 poses, non-finite values, or
+  /// Fly a recorded trajectory (e.g. a TUM file) kinematically. Unless
+  /// config.keep_poses_in_place, the poses are shifted so the first lies above `start_world`
+  /// (its z is taken as the ground) and lifted min_altitude_m above it; their yaw is kept, roll
+  /// and pitch follow from flatness. Sparse poses are resampled smoothly: the local fits span
+  /// at least 6 median sample intervals either side (6 samples at the ends), so that a path
+  /// sampled every 0.3 s flies as smoothly as a dense one. Throws on fewer than 2 poses, non-finite values, or
   /// timestamps that do not increase (naming the index).
   static FlightPath from_poses(const std::vector<StampedPose>& poses,
                                const Eigen::Vector3d& start_world,
