@@ -29,6 +29,7 @@
 #include "earol/lio/run_recorder.hpp"
 #include "earol/sim/recording.hpp"
 #include "lio_run.hpp"
+#include "world_loading.hpp"
 
 namespace earol::app {
 
@@ -215,7 +216,9 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
   CLI::App* cmd = bench->add_subcommand(
       "localization", "Record a simulated flight, run the LIO and evaluate it against ground truth");
   struct Options {
-    std::string world = "maze", mount = "tilted", mode = "earol", out, json, disable, config;
+    std::string mount = "tilted", mode = "earol", out, json, disable, config;
+    WorldOptions world_options;
+    std::string path, path_anchor = "none";
     std::uint64_t seed = 1;
     double crop_above_m = std::numeric_limits<double>::quiet_NaN();
     double duration_s = 0.0;
@@ -224,7 +227,13 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
     bool no_bag = false;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("--world", o->world, "built-in world (maze, outdoor, open_field)");
+  cmd->add_option("--world", o->world_options.world,
+                  "maze | outdoor | open_field | FILE.yaml | FILE.pcd");
+  add_world_file_options(cmd, o->world_options);
+  cmd->add_option("--path", o->path,
+                  "flight path: a built-in name or a TUM file (default: the world's own path)");
+  cmd->add_option("--path-anchor", o->path_anchor, "TUM paths: none (where they are) | start")
+      ->check(CLI::IsMember({"none", "start"}));
   cmd->add_option("--mount", o->mount, "LiDAR mount")->check(CLI::IsMember({"tilted", "upright"}));
   cmd->add_option("--mode", o->mode,
                   "earol (all additions) or baseline (FAST-LIO2-equivalent); a comma list "
@@ -270,10 +279,16 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         EAROL_CHECK(o->out.empty() || o->out.find(kModePlaceholder) != std::string::npos,
                     "--out '" << o->out << "' must contain " << kModePlaceholder << " with several modes");
       }
-      const sim::World world = sim::World::builtin(o->world);
-      const sim::FlightPath path = sim::FlightPath::builtin(o->world, o->seed);
       VehicleConfig vehicle;
       vehicle.lidar.mount = lidar_mount_from_string(o->mount);
+      const io::LoadedWorld loaded = load_user_world(o->world_options);
+      const sim::World& world = loaded.world;
+      // Built-in worlds keep their seeded built-in path exactly as before.
+      const sim::FlightPath path =
+          loaded.builtin && o->path.empty()
+              ? sim::FlightPath::builtin(o->world_options.world, o->seed)
+              : flight_path_for(loaded, o->world_options.world, o->path, o->path_anchor, o->seed,
+                                vehicle);
       sim::RecordConfig rcfg;
       rcfg.seed = o->seed;
       rcfg.crop_above_m = o->crop_above_m;
@@ -290,7 +305,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       };
       // What every result carries: the run's identity and the trajectory accuracy.
       const auto describe_run = [&](nlohmann::json& j, const io::EvalResult& ev, const std::string& mode) {
-        j["world"] = o->world;
+        j["world"] = o->world_options.world;
         j["mount"] = o->mount;
         j["mode"] = mode;
         j["seed"] = o->seed;
@@ -309,7 +324,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
         std::printf("%s %s %s seed %llu, %d laps (%.0f s): ate_rmse %.3f m, z_drift_max %.3f m, "
                     "rss first/last lap end %.1f/%.1f MB, peak %.1f MB\n",
-                    o->world.c_str(), o->mount.c_str(), modes.front().c_str(),
+                    o->world_options.world.c_str(), o->mount.c_str(), modes.front().c_str(),
                     static_cast<unsigned long long>(o->seed), o->laps,
                     j["sim_duration_s"].get<double>(), ev.ate_rmse_m, ev.z_drift_max_m,
                     num(j["rss_mb_first_lap_end"]), num(j["rss_mb_last_lap_end"]),
@@ -377,7 +392,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         write_json(json_path, j);
         std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, rpe %.2f %%, "
                     "%.2f ms/scan median, %d degenerate scans\n",
-                    o->world.c_str(), o->mount.c_str(), mode.c_str(),
+                    o->world_options.world.c_str(), o->mount.c_str(), mode.c_str(),
                     static_cast<unsigned long long>(o->seed), ev.ate_rmse_m, ev.z_drift_max_m,
                     ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
       }

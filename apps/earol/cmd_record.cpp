@@ -77,27 +77,6 @@ std::size_t write_recording(Writer& bag, const sim::Recording& rec, bool acc_in_
   return points;
 }
 
-sim::FlightPath make_path(const RecordOptions& o, const io::LoadedWorld& loaded,
-                          const VehicleConfig& vehicle) {
-  const sim::World& world = loaded.world;
-  sim::FlightPathConfig cfg;
-  const Eigen::Vector3d start = world.info().start_p_world;
-  cfg.ground_height_m = world.ground().enabled ? world.ground().height_at(start.x(), start.y()) : start.z();
-  if (o.path.empty()) {
-    if (loaded.builtin) return sim::FlightPath::builtin(world.info().name, o.seed, cfg);
-    if (!loaded.path_waypoints.empty()) {
-      cfg.cruise_speed_mps = loaded.path_speed_mps;
-      return sim::FlightPath::from_waypoints(loaded.path_waypoints, cfg);
-    }
-    throw Error("world '" + o.world_options.world + "' has no built-in flight path: pass --path NAME|FILE.tum "
-                "or add `path: {waypoints: [...]}` to the world file");
-  }
-  if (ends_with(o.path, ".tum") || ends_with(o.path, ".txt")) {
-    return load_tum_flight_path(o.path, o.path_anchor, loaded, vehicle);
-  }
-  return sim::FlightPath::builtin(o.path, o.seed, cfg);
-}
-
 int run_record(const RecordOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   const std::clock_t cpu_begin = std::clock();
@@ -110,7 +89,8 @@ int run_record(const RecordOptions& o) {
   EAROL_CHECK(o.format == "mcap" || o.compression == "none",
               "--compression applies to --format mcap only (ROS 1 bags are written uncompressed)");
   const io::LoadedWorld loaded = load_user_world(o.world_options);
-  const sim::FlightPath path = make_path(o, loaded, vehicle);
+  const sim::FlightPath path =
+      flight_path_for(loaded, o.world_options.world, o.path, o.path_anchor, o.seed, vehicle);
 
   sim::RecordConfig rc;
   rc.seed = o.seed;

@@ -204,6 +204,21 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_flag("--no-plots", *no_plots, "skip the PNG plots");
   cmd->callback([&runner, cfg, out, platform, no_plots, known_free, no_target] {
     runner.run = [cfg, out, platform, no_plots, known_free, no_target] {
+      {
+        // A world file has no mission: say what is missing instead of "unknown world".
+        const std::string& w = cfg->world;
+        const auto has = [&w](const char* ext) {
+          const std::string e(ext);
+          return w.size() > e.size() && w.compare(w.size() - e.size(), e.size(), e) == 0;
+        };
+        if (has(".pcd") || has(".yaml") || has(".yml")) {
+          throw Error("earol sim flies the built-in worlds (maze, outdoor, open_field): '" + w +
+                      "' has no mission (explore goals, a known-free start region, the tracking "
+                      "target's route); fly a path through it with `earol record --world " + w +
+                      " --path FILE.tum` and evaluate it with `earol bench localization --world " +
+                      w + " --path FILE.tum`");
+        }
+      }
       cfg->with_target = !*no_target;
       if (!platform->empty()) cfg->vehicle = io::load_vehicle_config(*platform);
       if (cfg->world == "outdoor" && cfg->cruise_speed_mps == FlightStackConfig{}.cruise_speed_mps) {

@@ -107,4 +107,29 @@ sim::FlightPath load_tum_flight_path(const std::string& file, const std::string&
   return path;
 }
 
+sim::FlightPath flight_path_for(const io::LoadedWorld& loaded, const std::string& world_name,
+                                const std::string& path, const std::string& anchor,
+                                std::uint64_t seed, const VehicleConfig& vehicle) {
+  const sim::World& world = loaded.world;
+  sim::FlightPathConfig cfg;
+  const Eigen::Vector3d start = world.info().start_p_world;
+  cfg.ground_height_m =
+      world.ground().enabled ? world.ground().height_at(start.x(), start.y()) : start.z();
+  if (path.empty()) {
+    if (loaded.builtin) return sim::FlightPath::builtin(world.info().name, seed, cfg);
+    if (!loaded.path_waypoints.empty()) {
+      cfg.cruise_speed_mps = loaded.path_speed_mps;
+      return sim::FlightPath::from_waypoints(loaded.path_waypoints, cfg);
+    }
+    throw Error("world '" + world_name + "' has no flight path of its own: pass --path "
+                "NAME|FILE.tum or add `path: {waypoints: [...]}` to the world file");
+  }
+  const auto ends_with = [&path](const char* suffix) {
+    const std::string s(suffix);
+    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
+  };
+  if (ends_with(".tum") || ends_with(".txt")) return load_tum_flight_path(path, anchor, loaded, vehicle);
+  return sim::FlightPath::builtin(path, seed, cfg);
+}
+
 }  // namespace earol::app

@@ -5,6 +5,7 @@
 /// TUM paths flown where they are (or anchored at the world's start), checked for feasibility.
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -36,5 +37,13 @@ io::LoadedWorld load_user_world(const WorldOptions& o);
 /// when it needs body rates or thrust beyond `vehicle`'s platform.
 sim::FlightPath load_tum_flight_path(const std::string& file, const std::string& anchor,
                                      const io::LoadedWorld& world, const VehicleConfig& vehicle);
+
+/// The flight through `loaded` (named `world_name` on the command line): `path` empty flies
+/// the world's own path (a built-in world's, seeded; a world file's `path: {waypoints}`),
+/// else a built-in path name or a TUM file (load_tum_flight_path). Throws earol::Error naming
+/// what is missing when the world has no path of its own.
+sim::FlightPath flight_path_for(const io::LoadedWorld& loaded, const std::string& world_name,
+                                const std::string& path, const std::string& anchor,
+                                std::uint64_t seed, const VehicleConfig& vehicle);
 
 }  // namespace earol::app

@@ -44,4 +44,6 @@ add_test(NAME apps_lio_lost_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_l
 set_tests_properties(apps_lio_lost_track PROPERTIES LABELS apps TIMEOUT 120)
 # `earol record` with a PCD world with far outliers, sparse / far / infeasible TUM paths and --ground-z (~25 s).
 add_test(NAME apps_record_user_world COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_user_world.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_SOURCE_DIR}/user_world_tool.py ${CMAKE_CURRENT_BINARY_DIR}/record_user_world)
-set_tests_properties(apps_record_user_world PROPERTIES LABELS apps TIMEOUT 300)
+set_tests_properties(apps_record_user_world PROPERTIES LABELS apps TIMEOUT 300 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# `earol sim` on a world file says what the file lacks for a mission.
+earol_cli_test(apps_sim_world_file_refused 2 "has no mission" sim --world config/worlds/warehouse.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/sim_world_file)

@@ -5,7 +5,8 @@
 # flown where it is (the ground truth stays on the circle) and smoothly (LIO keeps track); a
 # path 300 m away is refused naming --path-anchor start, and flown from the world's start with
 # it; paths beyond the platform's body rate or thrust are refused naming time and value; a
-# cloud without a floor is refused until --ground-z gives it one.
+# cloud without a floor is refused until --ground-z gives it one; `bench localization` takes the
+# same worlds and paths.
 set -u
 earol=$1; tool=$2; out=$3
 fail() { echo "FAIL: $*"; exit 1; }
@@ -70,4 +71,16 @@ PY
 # A cloud without a floor flies once --ground-z gives it one.
 "$earol" record "${common[@]}" --world "$out/walls.pcd" --ground-z 0 --path "$out/sparse.tum" \
   --out "$out/walls.bag" >/dev/null 2>"$out/walls.err" || fail "record --ground-z: $(cat "$out/walls.err")"
+# bench localization takes the same worlds and paths: the PCD room and a YAML world.
+"$earol" bench localization --world "$out/room.pcd" --path "$out/sparse.tum" --duration-s 8 \
+  --json "$out/bench_pcd.json" >/dev/null 2>"$out/bench.err" || fail "bench localization on a PCD world: $(cat "$out/bench.err")"
+"$earol" bench localization --world config/worlds/warehouse.yaml --duration-s 8 \
+  --json "$out/bench_yaml.json" >/dev/null 2>"$out/bench.err" || fail "bench localization on a YAML world: $(cat "$out/bench.err")"
+for j in bench_pcd bench_yaml; do
+  py - "$out/$j.json" <<'PY' || fail "$j: $(cat "$out/$j.json")"
+import json, math, sys
+j = json.load(open(sys.argv[1]))
+assert not j["diverged"] and math.isfinite(j["ate_rmse_m"]) and j["ate_rmse_m"] < 0.3, j["ate_rmse_m"]
+PY
+done
 echo "ok: refusals name the problem; outliers removed, sparse path flown in place, anchored path, ground added"
