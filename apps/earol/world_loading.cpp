@@ -121,7 +121,7 @@ sim::FlightPath flight_path_for(const io::LoadedWorld& loaded, const std::string
       cfg.cruise_speed_mps = loaded.path_speed_mps;
       return sim::FlightPath::from_waypoints(loaded.path_waypoints, cfg);
     }
-    throw Error("world '" + world_name + "' has no flight path of its own: pass --path "
+    throw Error("world '" + world_name + "' has no built-in flight path: pass --path "
                 "NAME|FILE.tum or add `path: {waypoints: [...]}` to the world file");
   }
   const auto ends_with = [&path](const char* suffix) {
