@@ -20,6 +20,7 @@
 #include "earol/lio/odometry.hpp"
 #include "earol/lio/run_recorder.hpp"
 #include "lio_run.hpp"
+#include "mount_check.hpp"
 #include "run_status.hpp"
 
 namespace earol::app {
@@ -99,7 +100,18 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
         }
       };
       double last_imu_stamp = -1.0;
+      // The first second of IMU samples tells the mount; a contradicting one is refused there.
+      std::vector<ImuSample> first_second;
+      std::optional<MountCheck> mount_check;
       auto on_imu = [&](const ImuSample& s) {
+        if (!mount_check) {
+          if (first_second.empty() || s.stamp_s - first_second.front().stamp_s < 1.0) {
+            first_second.push_back(s);
+          } else {
+            mount_check = check_mount_at_rest(first_second, vehicle);
+            refuse_contradicting_mount(*mount_check, vehicle.lidar.mount);
+          }
+        }
         odom.push_imu(s);
         last_imu_stamp = s.stamp_s;
         report_progress(false);
@@ -141,6 +153,10 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       stats["longest_time_without_update_s"] = status.longest_time_without_update_s();
       stats["acc_in_g"] = report.acc_in_g;
       stats["lidar_type"] = report.lidar_type;
+      if (!mount_check) mount_check = check_mount_at_rest(first_second, vehicle);
+      stats["mount"] = vehicle.lidar.mount == LidarMount::kTilted ? "tilted" : "upright";
+      stats["mount_detected"] = mount_check->detected;
+      stats["mount_check"] = mount_check->note;
       write_json(o->out + "/stats.json", stats);
       if (!o->json.empty()) write_json(o->json, stats);
       char detail[128];

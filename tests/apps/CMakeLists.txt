@@ -47,3 +47,6 @@ add_test(NAME apps_record_user_world COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/re
 set_tests_properties(apps_record_user_world PROPERTIES LABELS apps TIMEOUT 300 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # `earol sim` on a world file says what the file lacks for a mission.
 earol_cli_test(apps_sim_world_file_refused 2 "has no mission" sim --world config/worlds/warehouse.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/sim_world_file)
+# `earol lio --mount` checked against gravity at rest (~5 s).
+add_test(NAME apps_lio_mount_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_mount_check.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/lio_mount_check)
+set_tests_properties(apps_lio_mount_check PROPERTIES LABELS apps TIMEOUT 120)
