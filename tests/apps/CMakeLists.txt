@@ -50,3 +50,5 @@ earol_cli_test(apps_sim_world_file_refused 2 "has no mission" sim --world config
 # `earol lio --mount` checked against gravity at rest (~5 s).
 add_test(NAME apps_lio_mount_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_mount_check.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/lio_mount_check)
 set_tests_properties(apps_lio_mount_check PROPERTIES LABELS apps TIMEOUT 120)
+earol_cli_test(apps_record_bad_world_voxel 2 "--world-voxel-m" record --world ${CMAKE_CURRENT_BINARY_DIR}/none.pcd --world-voxel-m 0 --out ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
+earol_cli_test(apps_record_bad_path_anchor 2 "--path-anchor" record --world maze --path-anchor centroid --out ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
