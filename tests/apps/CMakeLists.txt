@@ -37,3 +37,21 @@ set_tests_properties(apps_bench_localization_modes PROPERTIES LABELS apps TIMEOU
 # `earol bench reloc` on the maze with 6 restarts: the relocalization JSON contract (seconds).
 add_test(NAME apps_bench_reloc_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_reloc_smoke.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/bench_reloc_smoke)
 set_tests_properties(apps_bench_reloc_smoke PROPERTIES LABELS apps TIMEOUT 120)
+# RunStatus: when an `earol lio` run counts as diverged or lost (unit tests of apps/earol/run_status.cpp).
+earol_add_test(test_apps_run_status MODULE apps
+               SOURCES test_run_status.cpp ${PROJECT_SOURCE_DIR}/apps/earol/run_status.cpp
+               LIBS earol::lio)
+target_include_directories(test_apps_run_status PRIVATE ${PROJECT_SOURCE_DIR}/apps/earol)
+# `earol lio` on a recording whose LiDAR goes blank: exit 1, diverged, stop_reason, outputs (~3 s).
+add_test(NAME apps_lio_lost_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_lost_track.sh $<TARGET_FILE:earol_app> ${PROJECT_SOURCE_DIR}/tests/io/ros2_bag_tool.py ${CMAKE_CURRENT_BINARY_DIR}/lio_lost_track)
+set_tests_properties(apps_lio_lost_track PROPERTIES LABELS apps TIMEOUT 120)
+# `earol record` with a PCD world with far outliers, sparse / far / infeasible TUM paths and --ground-z (~25 s).
+add_test(NAME apps_record_user_world COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_user_world.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_SOURCE_DIR}/user_world_tool.py ${CMAKE_CURRENT_BINARY_DIR}/record_user_world)
+set_tests_properties(apps_record_user_world PROPERTIES LABELS apps TIMEOUT 300 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# `earol sim` on a world file says what the file lacks for a mission.
+earol_cli_test(apps_sim_world_file_refused 2 "has no mission" sim --world config/worlds/warehouse.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/sim_world_file)
+# `earol lio --mount` checked against gravity at rest (~5 s).
+add_test(NAME apps_lio_mount_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_mount_check.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/lio_mount_check)
+set_tests_properties(apps_lio_mount_check PROPERTIES LABELS apps TIMEOUT 120)
+earol_cli_test(apps_record_bad_world_voxel 2 "--world-voxel-m" record --world ${CMAKE_CURRENT_BINARY_DIR}/none.pcd --world-voxel-m 0 --out ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
+earol_cli_test(apps_record_bad_path_anchor 2 "--path-anchor" record --world maze --path-anchor centroid --out ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
