@@ -57,6 +57,12 @@ TEST(Relocalizer, EmptyDatabaseAndTooFewPoints) {
   bad.min_inlier_ratio = 1.5;
   EXPECT_THROW(Relocalizer(bad, db, map), Error);
   bad = RelocalizerConfig{};
+  bad.abandon_inlier_fraction = 1.5;
+  EXPECT_THROW(bad.validate(), Error);
+  bad = RelocalizerConfig{};
+  bad.abandon_after_iterations = -1;
+  EXPECT_THROW(bad.validate(), Error);
+  bad = RelocalizerConfig{};
   bad.sh_candidates = 0;
   bad.scan_context_candidates = 0;
   EXPECT_THROW(bad.validate(), Error);
@@ -132,6 +138,15 @@ TEST(Relocalizer, FindsARestartWithUnknownYawAndRefusesAnotherSite) {
   EXPECT_GE(r.inlier_ratio, cfg.min_inlier_ratio);
   ASSERT_FALSE(r.sh_candidates.empty());
   ASSERT_FALSE(r.scan_context_candidates.empty());
+
+  // Abandoning hopeless registrations early saves time, not decisions: the same restart
+  // with every registration run to the end gives the same pose.
+  RelocalizerConfig full = cfg;
+  full.abandon_after_iterations = 0;
+  const RelocalizationResult r_full =
+      Relocalizer(full, outdoor.db, outdoor.map).relocalize(query, g_body);
+  ASSERT_TRUE(r_full.accepted()) << "rejected: " << to_string(r_full.reason);
+  EXPECT_LT((r_full.T_world_body.translation() - r.T_world_body.translation()).norm(), 1e-6);
 
   // A cloud of the maze is no place of the outdoor map: verification must refuse it.
   const sim::World maze = sim::World::builtin("maze", false);
