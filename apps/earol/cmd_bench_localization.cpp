@@ -21,6 +21,8 @@
 #include "app_common.hpp"
 #include "eval_json.hpp"
 #include "earol/core/error.hpp"
+#include "earol/core/math.hpp"
+#include "earol/core/so3.hpp"
 #include "earol/io/lio_yaml.hpp"
 #include "earol/io/rosbag.hpp"
 #include "earol/io/trajectory_eval.hpp"
@@ -222,6 +224,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
     std::uint64_t seed = 1;
     double crop_above_m = std::numeric_limits<double>::quiet_NaN();
     double duration_s = 0.0;
+    double mount_error_deg = 0.0;
     int laps = 0;
     double rss_every_s = 10.0;
     bool no_bag = false;
@@ -234,6 +237,9 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
                   "(earol,baseline) runs each over the same recording, --json/--out naming it {mode}")
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "seed of noise, biases, scan pattern and path perturbation");
+  cmd->add_option("--mount-error-deg", o->mount_error_deg,
+                  "record with the LiDAR this much further tilted than the odometry's config says "
+                  "[deg, |X| <= 10]; the JSON's tilt_error_deg is the calibration's estimate minus it");
   cmd->add_option("--crop-above-m", o->crop_above_m,
                   "remove returns above this height (default: the world's; 0 = off)");
   cmd->add_option("--disable", o->disable,
@@ -263,6 +269,8 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
           disabled.push_back(part);
         }
       }
+      EAROL_CHECK(std::isfinite(o->mount_error_deg) && std::abs(o->mount_error_deg) <= 10.0,
+                  "--mount-error-deg must be finite and within [-10, 10] deg, got " << o->mount_error_deg);
       EAROL_CHECK(o->laps == 0 || o->out.empty(),
                   "--out cannot be used with --laps (the streamed flight is not kept)");
       const std::vector<std::string> modes = parse_modes(o->mode);
@@ -281,6 +289,19 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
       rcfg.seed = o->seed;
       rcfg.crop_above_m = o->crop_above_m;
       rcfg.max_duration_s = o->duration_s;
+      rcfg.mount_error_deg = o->mount_error_deg;
+      // The mount as recorded (the IMU has the LiDAR's axes) against the odometry's estimate:
+      // tilt_error_deg is the estimate's further turn about body y, the tilt axis (positive =
+      // tilted further than the truth), mount_rotation_error_deg the whole rotation between them.
+      const Eigen::Matrix3d R_body_imu_true =
+          sim::mount_error_rotation(o->mount_error_deg) * vehicle.lidar.T_body_imu().linear();
+      const auto describe_mount = [&](nlohmann::json& j, const lio::Odometry& odom) {
+        const Eigen::Vector3d d_body =
+            so3::log(odom.T_body_imu().linear() * R_body_imu_true.transpose());
+        j["mount_error_deg"] = o->mount_error_deg;
+        j["tilt_error_deg"] = -d_body.y() * 180.0 / kPi;
+        j["mount_rotation_error_deg"] = d_body.norm() * 180.0 / kPi;
+      };
       const auto make_config = [&](const VehicleConfig& v, const std::string& mode) {
         lio::Config config = lio_config_for_mode(v, mode);
         if (!o->config.empty()) {
@@ -308,6 +329,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         const io::EvalResult ev =
             run_laps(world, path, o->laps, vehicle, rcfg, odom, rec, o->rss_every_s, j);
         describe_run(j, ev, modes.front());
+        describe_mount(j, odom);
         write_json(with_mode(o->json, modes.front()), j);
         const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
         std::printf("%s %s %s seed %llu, %d laps (%.0f s): ate_rmse %.3f m, z_drift_max %.3f m, "
@@ -363,6 +385,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
 
         nlohmann::json j = lio_stats_json(odom, rec);
         describe_run(j, ev, mode);
+        describe_mount(j, odom);
         j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();
         j["modes_on_recording"] = modes;
         j["record_wall_s"] = record_wall_s;
@@ -383,10 +406,11 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         write_json(json_path, j);
         std::printf("%s %s %s seed %llu: ate_rmse %.3f m, z_drift_max %.3f m, levelled %.3f m (by the last gravity %.3f m), "
                     "rpe %.2f %%, "
-                    "%.2f ms/scan median, %d degenerate scans\n",
+                    "%.2f ms/scan median, %d degenerate scans, tilt error %+.2f deg\n",
                     o->world.c_str(), o->mount.c_str(), mode.c_str(),
                     static_cast<unsigned long long>(o->seed), ev.ate_rmse_m, ev.z_drift_max_m,
-                    ev.z_drift_max_m_levelled, ev.z_drift_max_m_levelled_final, ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans);
+                    ev.z_drift_max_m_levelled, ev.z_drift_max_m_levelled_final, ev.rpe_trans_pct, rec.ms_per_scan_median(), odom.stats().degenerate_scans,
+                    j["tilt_error_deg"].get<double>());
       }
       return kExitOk;
     };

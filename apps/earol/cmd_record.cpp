@@ -36,6 +36,7 @@ struct RecordOptions {
   double rest_s = 2.0;
   double crop_above_m = std::numeric_limits<double>::quiet_NaN();
   double duration_s = 0.0;
+  double mount_error_deg = 0.0;
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -107,6 +108,8 @@ int run_record(const RecordOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   const std::clock_t cpu_begin = std::clock();
   EAROL_CHECK(!o.out.empty(), "--out is required");
+  EAROL_CHECK(std::isfinite(o.mount_error_deg) && std::abs(o.mount_error_deg) <= 10.0,
+              "--mount-error-deg must be finite and within [-10, 10] deg, got " << o.mount_error_deg);
   VehicleConfig vehicle = o.config.empty() ? VehicleConfig{} : io::load_vehicle_config(o.config);
   vehicle.lidar.mount = lidar_mount_from_string(o.mount);
   vehicle.validate();
@@ -122,6 +125,7 @@ int run_record(const RecordOptions& o) {
   rc.rest_s = o.rest_s;
   rc.crop_above_m = o.crop_above_m;
   rc.max_duration_s = o.duration_s;
+  rc.mount_error_deg = o.mount_error_deg;
   Progress progress("record " + loaded.world.info().name);
   rc.progress = [&progress](double f) { progress.update(0.9 * f, "simulating"); };
   rc.validate();
@@ -158,6 +162,7 @@ int run_record(const RecordOptions& o) {
     j["gt_tum"] = gt;
     j["world"] = loaded.world.info().name;
     j["mount"] = o.mount;
+    j["mount_error_deg"] = o.mount_error_deg;
     j["seed"] = o.seed;
     j["duration_s"] = sim_s;
     j["rest_s"] = rec.rest_s;
@@ -188,6 +193,10 @@ void add_record_command(CLI::App& app, CommandRunner& runner) {
                   "flight path: a built-in name or a TUM file (default: the world's own path)");
   cmd->add_option("--mount", o->mount, "LiDAR mount: tilted | upright")
       ->check(CLI::IsMember({"tilted", "upright"}))
+      ->capture_default_str();
+  cmd->add_option("--mount-error-deg", o->mount_error_deg,
+                  "mount the LiDAR this much further tilted (about the nominal tilt's axis) than "
+                  "the config says; the recording's config stays nominal [deg, |X| <= 10]")
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "drives noise, biases, scan phase and path perturbation")
       ->capture_default_str();

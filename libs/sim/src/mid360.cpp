@@ -52,6 +52,13 @@ void Mid360Config::validate() const {
               "mid360 cycles_per_turn must be positive, got " << cycles_per_turn);
   EAROL_CHECK(pose_interval_s >= 0.0 && pose_interval_s <= 0.01,
               "mid360 pose_interval_s must be in [0, 0.01] s, got " << pose_interval_s);
+  EAROL_CHECK(std::isfinite(mount_error_deg) && std::abs(mount_error_deg) <= 10.0,
+              "mid360 mount_error_deg must be finite and within [-10, 10] deg, got " << mount_error_deg);
+}
+
+Eigen::Matrix3d mount_error_rotation(double mount_error_deg) {
+  // The nominal tilt is R_y(−20°): tilting further is a further negative turn about body y.
+  return so3::rot_y(-deg_to_rad(mount_error_deg));
 }
 
 Mid360::Mid360(const LidarParams& lidar, const Mid360Config& config, const PlatformParams& platform)
@@ -63,7 +70,9 @@ Mid360::Mid360(const LidarParams& lidar, const Mid360Config& config, const Platf
   std::uint64_t rng = detail::mix_seed(config_.seed, 0x6d6964333630ULL);
   phase_ = detail::uniform01(rng);
   if (config_.airframe_returns) {
-    const Eigen::Isometry3d T_lidar_body = lidar_.T_body_lidar().inverse();
+    Eigen::Isometry3d T_body_lidar = lidar_.T_body_lidar();
+    T_body_lidar.linear() = mount_error_rotation(config_.mount_error_deg) * T_body_lidar.linear();
+    const Eigen::Isometry3d T_lidar_body = T_body_lidar.inverse();
     for (Shape s : airframe_body(platform)) {
       s.T_world_shape = T_lidar_body * s.T_world_shape;
       // Never place the sensor inside a part (it would see only that part).

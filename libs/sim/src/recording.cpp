@@ -19,6 +19,8 @@ void RecordConfig::validate() const {
   EAROL_CHECK(std::isnan(crop_above_m) || crop_above_m >= 0.0,
               "record crop_above_m must be >= 0 (0 = off), got " << crop_above_m);
   EAROL_CHECK(max_duration_s >= 0.0, "record max_duration_s must be >= 0");
+  EAROL_CHECK(std::isfinite(mount_error_deg) && std::abs(mount_error_deg) <= 10.0,
+              "record mount_error_deg must be finite and within [-10, 10] deg, got " << mount_error_deg);
   imu.validate();
   lidar.validate();
 }
@@ -36,6 +38,7 @@ Recording record_flight(const World& world, const FlightPath& path, const Vehicl
   rec.vehicle = vehicle;
   rec.start_stamp_s = config.start_stamp_s;
   rec.rest_s = config.rest_s;
+  rec.mount_error_deg = config.mount_error_deg;
   RecordingSink sink;
   sink.imu = [&rec](const ImuSample& s) { rec.imu.push_back(s); };
   sink.scan = [&rec](LidarScan&& scan) { rec.scans.push_back(std::move(scan)); };
@@ -58,7 +61,10 @@ void stream_flight(const World& world, const FlightPath& path, const VehicleConf
   ImuSimConfig imu_cfg = config.imu;
   imu_cfg.noise = config.imu_noise;
   imu_cfg.seed = detail::mix_seed(config.seed, 1);
-  ImuSimulator imu(vehicle.imu, vehicle.lidar.T_body_imu(), imu_cfg);
+  // The sensor as actually mounted (mount_error_deg); the IMU sits in the LiDAR housing.
+  Eigen::Isometry3d T_body_lidar = vehicle.lidar.T_body_lidar();
+  T_body_lidar.linear() = mount_error_rotation(config.mount_error_deg) * T_body_lidar.linear();
+  ImuSimulator imu(vehicle.imu, T_body_lidar * vehicle.lidar.T_lidar_imu(), imu_cfg);
   const double imu_dt = 1.0 / vehicle.imu.rate_hz;
   const std::int64_t n_imu = static_cast<std::int64_t>(std::floor(total_s / imu_dt + 1e-9)) + 1;
   const double gt_dt = 1.0 / config.ground_truth_rate_hz;
@@ -68,8 +74,8 @@ void stream_flight(const World& world, const FlightPath& path, const VehicleConf
   if (!config.lidar_noise) lidar.range_noise_std_m = 0.0;
   Mid360Config mid_cfg = config.lidar;
   mid_cfg.seed = detail::mix_seed(config.seed, 2);
+  mid_cfg.mount_error_deg = config.mount_error_deg;
   const Mid360 sensor(lidar, mid_cfg, vehicle.platform);
-  const Eigen::Isometry3d T_body_lidar = vehicle.lidar.T_body_lidar();
   const auto pose = [&](double t) {
     return Eigen::Isometry3d(recorded_kinematics(path, config, t).T_world_body() * T_body_lidar);
   };

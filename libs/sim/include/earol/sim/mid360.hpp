@@ -36,10 +36,17 @@ struct Mid360Config {
   double cycles_per_turn = 61.803398874989;    ///< elevation zig-zags per azimuth turn (irrational)
   double pose_interval_s = 1e-4;  ///< pose sampled this often and interpolated (0 = every shot) [s]
   bool airframe_returns = true;   ///< rays hit the vehicle's own arms and landing gear
+  /// The true mount tilted this much further about body y than LidarParams says (placing
+  /// the airframe in the sensor frame; the caller poses the sensor) [deg].
+  double mount_error_deg = 0.0;
   std::uint64_t seed = 0;         ///< range noise and pattern phase
 
   void validate() const;
 };
+
+/// Rotation taking the nominal mount to one tilted `mount_error_deg` further about the body
+/// y axis, the axis of the nominal 20° tilt: R_body_lidar_true = this · R_body_lidar_nominal.
+Eigen::Matrix3d mount_error_rotation(double mount_error_deg);
 
 /// Ground truth of a scan, one entry per returned point in the order of `LidarScan::points`:
 /// the object the ray hit (`RayHit::object_id`: World::kGroundId, World::kPointCloudId, a

@@ -35,6 +35,9 @@ struct Recording {
   VehicleConfig vehicle;                      ///< what recorded it (mount, extrinsics, noise)
   double start_stamp_s = 0.0;                 ///< stamp of the first sample [s]
   double rest_s = 0.0;                        ///< initial rest on the ground [s]
+  /// The true mount's tilt beyond `vehicle`'s nominal one (RecordConfig::mount_error_deg);
+  /// `vehicle` itself stays nominal, as the config a user would hand the odometry [deg].
+  double mount_error_deg = 0.0;
 };
 
 struct RecordConfig {
@@ -49,6 +52,10 @@ struct RecordConfig {
   bool lidar_noise = true;         ///< false: no range noise
   std::uint64_t seed = 0;          ///< IMU noise and biases, scan pattern phase, range noise
   double max_duration_s = 0.0;     ///< stop after this much time (0 = whole path) [s]
+  /// The LiDAR (and the IMU inside it) is mounted this much further tilted about the body y
+  /// axis than `vehicle.lidar` says; positive tilts the sensor further (20° → 20° + X).
+  /// The recording's `vehicle` stays nominal. Finite, |X| <= 10 [deg].
+  double mount_error_deg = 0.0;
   ImuSimConfig imu;                ///< turn-on biases (its seed is derived from `seed`)
   Mid360Config lidar;              ///< pattern (its seed is derived from `seed`)
   /// Called with the fraction done (0…1) after each frame; may be empty.
