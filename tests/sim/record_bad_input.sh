@@ -24,4 +24,6 @@ printf '# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 
 check "empty.pcd" --world "$dir/empty.pcd" --out "$dir/x.bag"
 printf "ground: {height_m: 0}\n" > "$dir/nopath.yaml"
 check "has no built-in flight path" --world "$dir/nopath.yaml" --out "$dir/x.bag"
+check "--mount-error-deg must be finite and within [-10, 10] deg, got 12" --mount-error-deg 12 --out "$dir/x.bag"
+check "--mount-error-deg must be finite and within [-10, 10] deg, got nan" --mount-error-deg nan --out "$dir/x.bag"
 exit $fail
