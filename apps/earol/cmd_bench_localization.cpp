@@ -1,8 +1,9 @@
 // `earol bench localization --world NAME --mount tilted|upright --mode earol|baseline --seed N
 //  [--crop-above-m X] [--mount-error-deg X] [--out DIR [--no-bag]] [--laps N] --json F`:
 // record a flight in memory with the simulator, run the odometry over it and evaluate against
-// ground truth (io's trajectory_eval). `--mode earol,baseline` runs each mode in turn over the ONE recording (the
-// same data for both, recorded once); --json and --out then name the mode with `{mode}`.
+// ground truth (io's trajectory_eval). `--mode earol,baseline` runs each mode in turn over the
+// ONE recording (the same data for both, recorded once); --json and --out then name the mode
+// with `{mode}`.
 // With --laps N the built-in path is flown N times back to back and streamed scan by scan into
 // the odometry (nothing held but the ground truth), sampling the process's RSS over sim time:
 // the long-run memory benchmark of issue 5.
