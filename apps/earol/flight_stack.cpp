@@ -608,6 +608,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
 
   yaw::Config yaw_cfg;
   yaw_cfg.mode = yaw::yaw_mode_from_string(cfg.yaw_mode == "perception" ? "perception_aware" : cfg.yaw_mode);
+  yaw_cfg.fov_occlusion = cfg.yaw_fov_occlusion;
   // The view constraint (yaw::Config::view_*), what the way ahead must show:
   //  - planning in the loop (the local planner flies into space it has just seen): the point
   //    1 s ahead on the trajectory, at the flight altitude, stays in the tilted MID360's field

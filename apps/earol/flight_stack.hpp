@@ -29,6 +29,7 @@ struct FlightStackConfig {
   std::uint64_t seed = 1;            ///< drives every random choice of the run
   std::string controller = "nmpc";   ///< nmpc | geometric
   std::string yaw_mode = "perception";  ///< perception | differential
+  bool yaw_fov_occlusion = false;        ///< yaw::Config::fov_occlusion (the FOV entropy's depth buffer)
   std::string estimator = "lio";     ///< lio | truth (truth: debugging only, reported)
   double cruise_speed_mps = 1.0;     ///< planner's v_max [m/s]
   /// The local goal stops short of the first space along the route that is neither observed

@@ -33,6 +33,7 @@ MountEntropySource::MountEntropySource(const mapping::OccupancyGrid& grid,
   azimuth_bins_ = config.fov_azimuth_bins;
   azimuth_bin_rad_ = 2.0 * kPi / azimuth_bins_;
   elevation_bin_rad_ = deg_to_rad(config.fov_elevation_bin_deg);
+  occlusion_ = config.fov_occlusion;
   lidar_z_m_ = visibility.T_body_lidar().translation().z();
   min_range2_m2_ = square(visibility.min_range_m());
   max_range2_m2_ = square(visibility.max_range_m());
@@ -162,6 +163,43 @@ void MountEntropySource::build_histogram(const Eigen::Vector3d& p_world, bool al
   const double min_d2 = square(box_.min_distance_m);
   const double s_limit = static_cast<double>(kWeightLutSize - 1);
 
+  // Occlusion: the depth buffer of the occupied cells (their angular footprints), first.
+  const bool occlude = occlusion_ && !all_unknown;
+  if (occlude) {
+    depth_.assign(static_cast<std::size_t>(azimuth_bins_) * E, std::numeric_limits<float>::infinity());
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      const double dy = (j + 0.5) * res - p_world.y();
+      for (int i = lo.x(); i <= hi.x(); ++i) {
+        const int lx = i - wmin.x(), ly = j - wmin.y();
+        if (lx < 0 || lx >= n.x() || ly < 0 || ly >= n.y()) continue;
+        const double dx = (i + 0.5) * res - p_world.x();
+        const double rh2 = dx * dx + dy * dy;
+        if (rh2 < 1e-12) continue;
+        const double rh = std::sqrt(rh2);
+        const double az = std::atan2(dy, dx) + kPi;
+        for (int k = 0; k < nz_box; ++k) {
+          const int lz = lo.z() + k - wmin.z();
+          if (lz < 0 || lz >= n.z() || !grid_.observed_local(lx, ly, lz) || grid_.log_odds_local(lx, ly, lz) <= 0.0f)
+            continue;
+          const double dz = dz_view_[k];
+          const double r_view = std::sqrt(rh2 + dz * dz);
+          const double el = std::atan2(dz, rh);
+          const double half_az = 0.5 * res / rh, half_el = 0.5 * res / r_view;
+          const int a0 = static_cast<int>(std::floor((az - half_az) / azimuth_bin_rad_));
+          const int a1 = static_cast<int>(std::floor((az + half_az) / azimuth_bin_rad_));
+          const int b0 = std::max(0, static_cast<int>(std::floor((el - half_el - elevation_min_rad_) / elevation_bin_rad_)));
+          const int b1 = std::min(E - 1, static_cast<int>(std::floor((el + half_el - elevation_min_rad_) / elevation_bin_rad_)));
+          const float d = static_cast<float>(r_view + 0.5 * res);
+          for (int aa = a0; aa <= a1; ++aa) {
+            const int wrapped = ((aa % azimuth_bins_) + azimuth_bins_) % azimuth_bins_;
+            float* col = depth_.data() + static_cast<std::size_t>(wrapped) * E;
+            for (int b = b0; b <= b1; ++b) col[b] = std::min(col[b], d);
+          }
+        }
+      }
+    }
+  }
+
   for (int j = lo.y(); j <= hi.y(); ++j) {
     const double dy = (j + 0.5) * res - p_world.y();
     for (int i = lo.x(); i <= hi.x(); ++i) {
@@ -191,6 +229,8 @@ void MountEntropySource::build_histogram(const Eigen::Vector3d& p_world, bool al
         const double ti = (dz * inv_rh - tan_lo_) * tan_scale_;
         if (!(ti >= 0.0 && ti < kElevationLutSize)) continue;
         const int b = elevation_lut_[static_cast<int>(ti)];
+        if (occlude && r2_view > square(static_cast<double>(depth_[static_cast<std::size_t>(a) * E + b])))
+          continue;  // behind the nearest occupied cell in this direction
         const double x = std::min(r2 * weight_lut_scale_, s_limit);
         const int m = static_cast<int>(x);
         const double w = weight_lut_[m] + (x - m) * (weight_lut_[m + 1] - weight_lut_[m]);

@@ -14,9 +14,12 @@
 ///
 /// R_i = |x_i − p|, H the binary entropy of the cell's occupancy probability (unknown cells and
 /// cells outside the grid's window: 1 bit), "visible" = `MountVisibility::is_visible(x_i − p, ψ)`
-/// (elevation band of the mount, blind radius, max range). **Occlusion is ignored**: a cell
-/// behind a wall counts as seen (the map's unknown cells behind walls then keep attracting the
-/// yaw, which is the conservative side for exploration).
+/// (elevation band of the mount, blind radius, max range). Occlusion is ignored unless
+/// Config::fov_occlusion: a cell behind a wall then counts as seen, and the map's unknown
+/// cells behind walls keep attracting the yaw. With fov_occlusion, a cell counts only when its
+/// range from the sensor is at most the depth of its direction bin: the nearest occupied cell
+/// (observed, log-odds > 0) whose angular footprint (half a cell over its range, in azimuth and
+/// elevation) covers the bin, plus half a cell (the occluder's own surface is seen).
 ///
 /// How it is fast (one histogram per position, then O(azimuth bins) per yaw):
 ///  1. Per grid version, every cell's entropy into a z-fastest float array (a look-up table
@@ -89,6 +92,7 @@ class MountEntropySource final : public SectorEntropySource {
   double min_range2_m2_ = 0.0;  ///< (blind radius)² around c [m²]
   double max_range2_m2_ = 0.0;
   double max_bits_ = 0.0;
+  bool occlusion_ = false;
 
   // Tables built at construction.
   std::vector<double> band_lo_bins_;  ///< per body-azimuth sample: band's lower edge [bins]
@@ -107,6 +111,7 @@ class MountEntropySource final : public SectorEntropySource {
   mutable bool cached_version_valid_ = false;
   mutable Eigen::Vector3i cached_window_min_ = Eigen::Vector3i::Zero();
   mutable std::vector<double> histogram_;  ///< azimuth-major, elevation_bins_ per azimuth
+  mutable std::vector<float> depth_;       ///< fov_occlusion: per bin, the range seen up to [m]
   mutable std::vector<double> prefix_;     ///< per azimuth: elevation_bins_ + 1 prefix sums
   mutable std::vector<double> dz_weight2_, dz_view_;
   mutable Eigen::Vector3d histogram_p_ = Eigen::Vector3d::Constant(1e300);

@@ -78,6 +78,10 @@ struct Config {
   /// FOV entropy histogram of `MountEntropySource` (mount_entropy_source.hpp).
   int fov_azimuth_bins = 360;          ///< world azimuth bins over 2π, 36 … 3600
   double fov_elevation_bin_deg = 0.5;  ///< elevation bin width [deg], (0, 10]
+  /// Occlusion in the FOV entropy: a cell counts only up to the nearest occupied cell of the map
+  /// in its direction bin (a depth buffer of the occupied cells' angular footprints). Off: every
+  /// cell in the field of view counts, also behind walls.
+  bool fov_occlusion = false;
 
   /// Node cost of a view-constraint violation in the softened fallback search: more than any
   /// path's other costs over the horizon (≤ L·(α + β + γπ²)), so the fallback first minimises
