@@ -17,11 +17,30 @@ using earol::kPi;
 using earol::yaw::MountEntropySource;
 using earol::yaw::MountVisibility;
 
+/// Whether the segment from the sensor to the centre of `idx` crosses an occupied cell before
+/// it (ray marching at a tenth of a cell): the occlusion the depth buffer approximates.
+bool occluded(const em::OccupancyGrid& grid, const Eigen::Vector3d& sensor, const Eigen::Vector3i& idx) {
+  const Eigen::Vector3d target = grid.cell_center(idx);
+  const double len = (target - sensor).norm();
+  const double step = 0.1 * grid.resolution();
+  for (double s = 0.0; s < len; s += step) {
+    const Eigen::Vector3d q = sensor + (target - sensor) * (s / len);
+    const Eigen::Vector3i c = grid.global_index(q);
+    if (c == idx) return false;  // reached the cell itself
+    if (grid.state_at(c) == em::CellState::kOccupied) return true;
+  }
+  return false;
+}
+
 /// The sum MountEntropySource approximates (its header): every cell of the local box, e^{−R}·H
-/// where the mount sees it.
+/// where the mount sees it; with `occlusion`, only cells the sensor sees past every occupied
+/// cell (the sensor at the mount's height over p, its horizontal offset ignored, as
+/// MountEntropySource does with Config::fov_occlusion).
 double brute_force(const em::OccupancyGrid& grid, const MountVisibility& vis,
-                   const em::EntropyMapConfig& box, const Eigen::Vector3d& p, double yaw) {
+                   const em::EntropyMapConfig& box, const Eigen::Vector3d& p, double yaw,
+                   bool occlusion = false) {
   const double res = grid.resolution();
+  const Eigen::Vector3d sensor = p + Eigen::Vector3d(0, 0, vis.T_body_lidar().translation().z());
   const Eigen::Vector3d half(0.5 * box.local_side_m, 0.5 * box.local_side_m,
                              0.5 * box.local_height_m);
   double sum = 0.0;
@@ -34,6 +53,7 @@ double brute_force(const em::OccupancyGrid& grid, const MountVisibility& vis,
         const Eigen::Vector3i idx(i, j, k);
         const Eigen::Vector3d d = grid.cell_center(idx) - p;
         if (!vis.is_visible(d, yaw)) continue;
+        if (occlusion && occluded(grid, sensor, idx)) continue;
         const double h = grid.state_at(idx) == em::CellState::kUnknown
                              ? 1.0
                              : em::binary_entropy_bits(grid.probability_at(idx));
@@ -156,51 +176,6 @@ TEST(MountEntropySource, NormaliserIsTheUnknownBoxAndTheCacheFollowsTheGrid) {
 
 }  // namespace
 
-namespace {
-
-/// Whether the segment from the sensor to the centre of `idx` crosses an occupied cell before
-/// it (ray marching at a tenth of a cell): the occlusion the depth buffer approximates.
-bool occluded(const em::OccupancyGrid& grid, const Eigen::Vector3d& sensor, const Eigen::Vector3i& idx) {
-  const Eigen::Vector3d target = grid.cell_center(idx);
-  const double len = (target - sensor).norm();
-  const double step = 0.1 * grid.resolution();
-  for (double s = 0.0; s < len; s += step) {
-    const Eigen::Vector3d q = sensor + (target - sensor) * (s / len);
-    const Eigen::Vector3i c = grid.global_index(q);
-    if (c == idx) return false;  // reached the cell itself
-    if (grid.state_at(c) == em::CellState::kOccupied) return true;
-  }
-  return false;
-}
-
-/// brute_force() with occlusion: a cell counts only when the sensor sees it past every
-/// occupied cell (the sensor at the mount's height over p; its horizontal offset ignored, as
-/// MountEntropySource does).
-double brute_force_occluded(const em::OccupancyGrid& grid, const MountVisibility& vis,
-                            const em::EntropyMapConfig& box, const Eigen::Vector3d& p, double yaw) {
-  const double res = grid.resolution();
-  const Eigen::Vector3d sensor = p + Eigen::Vector3d(0, 0, vis.T_body_lidar().translation().z());
-  const Eigen::Vector3d half(0.5 * box.local_side_m, 0.5 * box.local_side_m, 0.5 * box.local_height_m);
-  double sum = 0.0;
-  for (int k = static_cast<int>(std::ceil((p.z() - half.z()) / res - 0.5));
-       k <= static_cast<int>(std::floor((p.z() + half.z()) / res - 0.5)); ++k)
-    for (int j = static_cast<int>(std::ceil((p.y() - half.y()) / res - 0.5));
-         j <= static_cast<int>(std::floor((p.y() + half.y()) / res - 0.5)); ++j)
-      for (int i = static_cast<int>(std::ceil((p.x() - half.x()) / res - 0.5));
-           i <= static_cast<int>(std::floor((p.x() + half.x()) / res - 0.5)); ++i) {
-        const Eigen::Vector3i idx(i, j, k);
-        const Eigen::Vector3d d = grid.cell_center(idx) - p;
-        if (!vis.is_visible(d, yaw) || occluded(grid, sensor, idx)) continue;
-        const double h = grid.state_at(idx) == em::CellState::kUnknown
-                             ? 1.0
-                             : em::binary_entropy_bits(grid.probability_at(idx));
-        sum += std::exp(-box.attenuation_per_m * d.norm()) * h;
-      }
-  return sum;
-}
-
-}  // namespace
-
 // A wall 1.5 m ahead, unknown space behind it: with Config::fov_occlusion the cells behind the
 // wall no longer count, as a ray-marched brute force says; looking away, nothing changes.
 TEST(MountEntropySource, OcclusionMatchesRayMarchedBruteForce) {
@@ -225,7 +200,7 @@ TEST(MountEntropySource, OcclusionMatchesRayMarchedBruteForce) {
   const MountEntropySource plain(grid, vis, box), occluding(grid, vis, box, with);
   const double ahead_plain = plain.sector_entropy(p, 0.0);
   const double ahead = occluding.sector_entropy(p, 0.0);
-  const double ref_ahead = brute_force_occluded(grid, vis, box, p, 0.0);
+  const double ref_ahead = brute_force(grid, vis, box, p, 0.0, true);
   EXPECT_NEAR(ahead_plain, brute_force(grid, vis, box, p, 0.0), 0.04 * ahead_plain);
   EXPECT_NEAR(ahead, ref_ahead, 0.08 * ref_ahead) << "plain " << ahead_plain;
   EXPECT_LT(ref_ahead, 0.9 * ahead_plain);  // the wall hides a fifth of what lies ahead
@@ -233,7 +208,7 @@ TEST(MountEntropySource, OcclusionMatchesRayMarchedBruteForce) {
   // Facing away: the mount's backward band still sees the ground beyond the wall (at the
   // body's back), partly hidden by it.
   const double back_plain = plain.sector_entropy(p, kPi), back = occluding.sector_entropy(p, kPi);
-  const double ref_back = brute_force_occluded(grid, vis, box, p, kPi);
+  const double ref_back = brute_force(grid, vis, box, p, kPi, true);
   EXPECT_NEAR(back, ref_back, 0.08 * ref_back) << "plain " << back_plain;
   EXPECT_LE(back, back_plain);
 }

@@ -13,6 +13,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
+#include "rosbag_messages.hpp"
 
 #ifdef EAROL_HAVE_ROSBAG
 #include <rosbag/bag.h>
@@ -137,40 +138,14 @@ const MessageType& cloud_type() {
 
 // ---- ROS 1 serialization: little-endian, packed, u32 length before strings and arrays --------
 
-class Writer {
- public:
-  template <typename T>
-  void put(T value) {
-    static_assert(std::is_arithmetic_v<T>);
-    const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
-  }
-  void put_string(const std::string& s) {
-    put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
-    bytes_.insert(bytes_.end(), s.begin(), s.end());
-  }
-  void put_header(std::uint32_t seq, std::int64_t stamp_ns, const std::string& frame) {
-    put<std::uint32_t>(seq);
-    put<std::uint32_t>(static_cast<std::uint32_t>(stamp_ns / 1000000000LL));
-    put<std::uint32_t>(static_cast<std::uint32_t>(stamp_ns % 1000000000LL));
-    put_string(frame);
-  }
-  void put_pose(const Eigen::Isometry3d& T) {  // also Transform: translation, rotation
-    const Eigen::Quaterniond q(T.rotation());
-    for (double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(),
-                     q.z(), q.w()}) {
-      put(v);
-    }
-  }
-  void put_bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const std::uint8_t*>(data);
-    bytes_.insert(bytes_.end(), p, p + n);
-  }
-  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+using Writer = detail::Ros1Writer;
 
- private:
-  std::vector<std::uint8_t> bytes_;
-};
+/// geometry_msgs/Pose (and Transform: translation, then rotation).
+void put_pose(Writer& w, const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q(T.rotation());
+  for (double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()})
+    w.put(v);
+}
 
 struct Serialized {
   const MessageType* type = nullptr;
@@ -241,12 +216,12 @@ void write_lio_result_bag(const std::string& path, const std::vector<TumPose>& T
   {
     Writer w;
     w.put<std::uint32_t>(2);
-    w.put_header(0, t0, frames.map);
+    w.put_header({0, t0, frames.map});
     w.put_string(frames.odom);
-    w.put_pose(Eigen::Isometry3d::Identity());
-    w.put_header(0, t0, frames.base_link);
+    put_pose(w, Eigen::Isometry3d::Identity());
+    w.put_header({0, t0, frames.base_link});
     w.put_string(frames.lidar);
-    w.put_pose(T_body_lidar);
+    put_pose(w, T_body_lidar);
     write("/tf_static", t0, tf_type(), w);
   }
   std::uint32_t seq = 0;
@@ -254,32 +229,32 @@ void write_lio_result_bag(const std::string& path, const std::vector<TumPose>& T
     const std::int64_t t = ns_from_seconds(p.stamp_s);
     Writer tf;  // odom coincides with map: the odometry's map frame is never corrected
     tf.put<std::uint32_t>(1);
-    tf.put_header(seq, t, frames.odom);
+    tf.put_header({seq, t, frames.odom});
     tf.put_string(frames.base_link);
-    tf.put_pose(p.T);
+    put_pose(tf, p.T);
     write("/tf", t, tf_type(), tf);
     Writer odom;
-    odom.put_header(seq, t, frames.odom);
+    odom.put_header({seq, t, frames.odom});
     odom.put_string(frames.base_link);
-    odom.put_pose(p.T);
+    put_pose(odom, p.T);
     for (int i = 0; i < 36 + 6 + 36; ++i) odom.put(0.0);  // covariance, twist: not given
     write("/odometry", t, odometry_type(), odom);
     ++seq;
   }
   {
     Writer w;
-    w.put_header(0, t1, frames.map);
+    w.put_header({0, t1, frames.map});
     w.put<std::uint32_t>(static_cast<std::uint32_t>(T_map_body.size()));
     std::uint32_t k = 0;
     for (const TumPose& p : T_map_body) {
-      w.put_header(k++, ns_from_seconds(p.stamp_s), frames.map);
-      w.put_pose(p.T);
+      w.put_header({k++, ns_from_seconds(p.stamp_s), frames.map});
+      put_pose(w, p.T);
     }
     write("/path", t1, path_type(), w);
   }
   {
     Writer w;
-    w.put_header(0, t1, frames.map);
+    w.put_header({0, t1, frames.map});
     w.put<std::uint32_t>(1);  // height: unordered
     w.put<std::uint32_t>(static_cast<std::uint32_t>(map_points.size()));
     w.put<std::uint32_t>(3);

@@ -53,32 +53,7 @@ const char* const kLivoxCustomMsgDefinition =
 
 namespace {
 
-class ByteWriter {
- public:
-  template <typename T>
-  void put(T value) {
-    static_assert(std::is_arithmetic_v<T>);
-    const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
-  }
-  void put_string(const std::string& s) {
-    put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
-    bytes_.insert(bytes_.end(), s.begin(), s.end());
-  }
-  void put_header(const RosHeader& h) {
-    EAROL_CHECK(h.stamp_ns >= 0, "ROS 1 time cannot be negative, got " << h.stamp_ns << " ns");
-    put<std::uint32_t>(h.seq);
-    put<std::uint32_t>(static_cast<std::uint32_t>(h.stamp_ns / 1000000000LL));
-    put<std::uint32_t>(static_cast<std::uint32_t>(h.stamp_ns % 1000000000LL));
-    put_string(h.frame_id);
-  }
-  void put_zeros(std::size_t n) { bytes_.insert(bytes_.end(), n, 0); }
-  void reserve(std::size_t n) { bytes_.reserve(n); }
-  std::vector<std::uint8_t> take() { return std::move(bytes_); }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-};
+using ByteWriter = Ros1Writer;
 
 class ByteReader {
  public:
