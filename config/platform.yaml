@@ -1,5 +1,5 @@
 # earol platform: the paper's airframe (EAROL Table I) with a Livox MID360 mounted
-# upside-down and tilted 20° (PAPER-NOTES.md). Units are in the key names.
+# upside-down and tilted 20° (docs/paper-notes.md). Units are in the key names.
 platform:
   mass_kg: 1.89                       # take-off mass
   max_thrust_n: 50.485                # thrust-to-weight 2.67

@@ -4,7 +4,8 @@
 //     node costs from a real earol::mapping entropy map; nodes expanded with/without pruning.
 //  2. A kinematic tracking run (yaw follows the plan exactly, perfect target estimate): the
 //     drone flies a 12 m corridor while the UGV drives past it the other way, comparing the
-//     planner with the differential and face-target baselines (PAPER-NOTES tracking metrics).
+//     planner with the differential and face-target baselines (docs/paper-notes.md
+//     "Tracking error").
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

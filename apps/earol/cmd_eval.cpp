@@ -1,5 +1,5 @@
 // `earol eval --est A.tum --ref B.tum [--est-gravity G.txt] --json F`: trajectory accuracy
-// (DESIGN.md contract).
+// (docs/design.md contract).
 #include <cstdio>
 #include <memory>
 

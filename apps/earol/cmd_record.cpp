@@ -1,6 +1,6 @@
 // `earol record`: fly a path through a world with the simulated MID360 and IMU and write a
 // ROS 1 bag or an MCAP file (ROS 2: /livox/imu, /livox/lidar, /ground_truth; the same
-// messages either way) plus X.gt.tum (DESIGN.md contract).
+// messages either way) plus X.gt.tum (docs/design.md contract).
 #include <chrono>
 #include <ctime>
 #include <cmath>

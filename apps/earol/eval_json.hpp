@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The trajectory-accuracy fields of `earol eval` and `earol bench localization` (DESIGN.md
+/// The trajectory-accuracy fields of `earol eval` and `earol bench localization` (docs/design.md
 /// names), written once so that both commands report the same contract.
 
 #include <nlohmann/json.hpp>

@@ -60,7 +60,7 @@ void FlightStackConfig::validate() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kSimStepS = 1e-3;   // simulator (DESIGN.md: 1 kHz)
+constexpr double kSimStepS = 1e-3;   // simulator (docs/design.md: 1 kHz)
 constexpr int kImuEvery = 5;         // 200 Hz
 constexpr int kControlEvery = 20;    // 50 Hz
 constexpr int kLidarEvery = 100;     // 10 Hz
@@ -118,9 +118,9 @@ double mission_start_yaw_rad(const sim::World& world, const std::string& mission
 }
 
 /// The ground vehicle of the `track` mission.
-///  - maze (the paper's tracking experiment, PAPER-NOTES "Tracking experiment"): parked in the
-///    start bay 1.8 m in front of the drone (mission_start_yaw_rad), it sets off 1 s after the
-///    drone's route starts and follows it down the corridor at 0.8–1.0 m/s (seed): beside the
+///  - maze (the paper's tracking experiment, docs/paper-notes.md "Tracking experiment"): parked
+///    in the start bay 1.8 m in front of the drone (mission_start_yaw_rad), it sets off 1 s after
+///    the drone's route starts and follows it down the corridor at 0.8–1.0 m/s (seed): beside the
 ///    drone's direction of travel at first, behind it for the rest of the route, so that the
 ///    drone must turn away from its direction of travel to keep the ring in view. The ring's
 ///    axis is turned 45° off the vehicle's lateral axis, so that from behind it shows an
@@ -245,7 +245,7 @@ Trajectory plan_fixed_route(const sim::World& static_world, const Eigen::Vector3
   return r.trajectory;
 }
 
-/// The global grid's cells that some yaw could observe along the route (PAPER-NOTES "22 %
+/// The global grid's cells that some yaw could observe along the route (docs/paper-notes.md "22 %
 /// enhancement"): centres above the ground and below `top_z`, within `range_m` of a route
 /// sample (one per metre) and in line of sight of it in the true static world. Cells inside
 /// walls or behind them, above the crop and far from the route stay unknown whatever the yaw,
@@ -798,7 +798,7 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       }
       if (dropout) ++summary.lidar_frames_dropped;
       // The full frame with its labels; the maze's 1.5 m crop starves the odometry only
-      // (PAPER-NOTES "The 1.5 m crop"): the ring detector and the maps see every return.
+      // (docs/paper-notes.md "The 1.5 m crop"): the ring detector and the maps see every return.
       LidarScan full_scan, scan;
       {
         ScopedTimer timer(summary.timing["sim_lidar"]);
@@ -1248,8 +1248,8 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           command = r.command;
         }
       }
-      // Tracking metrics of the paper's experiment (PAPER-NOTES "Tracking error"): from this
-      // run's first true acquisition, over the control steps with the ring in line of sight
+      // Tracking metrics of the paper's experiment (docs/paper-notes.md "Tracking error"): from
+      // this run's first true acquisition, over the control steps with the ring in line of sight
       // and within the detector's modelled range; every step is logged with both flags so
       // that bench paper can count two runs over the same window.
       if (target && flying_mission) {

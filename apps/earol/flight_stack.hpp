@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The closed-loop flight stack of `earol sim` (DESIGN.md data flow): the simulator's vehicle
+/// The closed-loop flight stack of `earol sim` (docs/design.md data flow): the simulator's vehicle
 /// and sensors, the odometry, the planning maps, the target tracker, the planner, the yaw
 /// planner, the controller and the flight state machine, wired together at their rates:
 ///   simulator 1 kHz · IMU 200 Hz · LiDAR 10 Hz · control 50 Hz · replanning 5 Hz.
@@ -39,7 +39,7 @@ struct FlightStackConfig {
   /// `outdoor` (per-world default) and the route then ends at the local map's edge.
   bool goal_in_known_free = true;
   double max_accel_mps2 = 2.0;       ///< planner's a_max [m/s²]
-  /// The paper's tracking experiment (PAPER-NOTES "Tracking experiment"): the route through
+  /// The paper's tracking experiment (docs/paper-notes.md "Tracking experiment"): the route through
   /// the mission goals is planned once before take-off on the true world (the experimenter's
   /// map) and flown as a fixed position reference from route_start_s on, so that two runs that
   /// differ only in their yaw source fly the same positions at the same times, with the target
@@ -97,7 +97,7 @@ struct FlightSummary {
   int replans = 0;
   int degenerate_scans = 0;
   std::string final_mode;
-  // Tracking metrics (PAPER-NOTES "Tracking error"): from the run's first true acquisition,
+  // Tracking metrics (docs/paper-notes.md "Tracking error"): from the run's first true acquisition,
   // over the control steps with the ring in line of sight and within the modelled range.
   double tracking_cumulative_deg = 0.0;   ///< Σ angle of the target off the FOV centre
   double tracking_max_deg = 0.0;          ///< max angle off the FOV centre
@@ -107,7 +107,7 @@ struct FlightSummary {
   long tracking_steps = 0;                ///< control steps counted in the tracking metrics
   double ring_detected_pct = 0.0;         ///< LiDAR frames in which the ring detector found it
   double ring_false_detection_pct = 0.0;  ///< of those, detections > 0.5 m from the true ring (evaluation)
-  // Detection and tracking against the simulator's labels (track mission; PAPER-NOTES
+  // Detection and tracking against the simulator's labels (track mission; docs/paper-notes.md
   // "Tracking error"). A frame is positive when the ring is in line of sight of the sensor
   // (a ray cast against the true world), within the detector's modelled range and got at
   // least the returns the detector's sensor model requires at its range.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// What `earol lio` and `earol bench localization` share about a run of the LiDAR-inertial
-/// odometry: the configuration of a vehicle in a mode, the stats.json fields (DESIGN.md names)
+/// odometry: the configuration of a vehicle in a mode, the stats.json fields (docs/design.md names)
 /// and the output files (trajectory.tum, map.pcd).
 
 #include <nlohmann/json.hpp>

@@ -2,7 +2,7 @@
 /// \file
 /// The LiDAR mount told by gravity at rest: the MID360's IMU sits in the LiDAR housing, so the
 /// accelerometer at rest on roughly level ground says whether the sensor is upright or tilted
-/// (upside down and pitched 20°, PAPER-NOTES). `earol lio` refuses a --mount (or platform
+/// (upside down and pitched 20°, docs/paper-notes.md). `earol lio` refuses a --mount (or platform
 /// file) that the recording contradicts.
 
 #include <string>

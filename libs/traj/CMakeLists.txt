@@ -4,7 +4,7 @@ file(GLOB EAROL_TRAJ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*
 find_package(NLopt REQUIRED)
 set(_traj_public_deps earol::core)
 set(_traj_earol_deps core)
-# The OccupancyGrid adapter needs earol::mapping (DESIGN.md: traj may depend on mapping).
+# The OccupancyGrid adapter needs earol::mapping (docs/design.md: traj may depend on mapping).
 if(TARGET earol::mapping)
   list(APPEND _traj_public_deps earol::mapping)
   list(APPEND _traj_earol_deps mapping)

@@ -30,7 +30,7 @@ TEST(Platform, TiltedMountSeesAheadAtSensorHeightButNotBehind) {
   };
   EXPECT_TRUE(visible(Eigen::Vector3d(5, 0, 0)));
   EXPECT_FALSE(visible(Eigen::Vector3d(-5, 0, 0)));
-  // The forward band spans about −32°…+27°, the backward one −72°…−13° (PAPER-NOTES).
+  // The forward band spans about −32°…+27°, the backward one −72°…−13° (docs/paper-notes.md).
   const auto forward_el = [&](double el_deg) {
     return visible(Eigen::Vector3d(std::cos(earol::deg_to_rad(el_deg)), 0,
                                    std::sin(earol::deg_to_rad(el_deg))));

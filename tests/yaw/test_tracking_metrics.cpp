@@ -1,4 +1,4 @@
-// The tracking experiment's window (PAPER-NOTES "Tracking error") on a hand-built run.
+// The tracking experiment's window (docs/paper-notes.md "Tracking error") on a hand-built run.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The mount visibility model against brute-force ray geometry and the PAPER-NOTES figures.
+// The mount visibility model against brute-force ray geometry and the docs/paper-notes.md figures.
 #include <gtest/gtest.h>
 
 #include <random>

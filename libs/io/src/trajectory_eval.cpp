@@ -1,4 +1,4 @@
-// Trajectory accuracy metrics of `earol eval` (DESIGN.md; see trajectory_eval.hpp).
+// Trajectory accuracy metrics of `earol eval` (docs/design.md; see trajectory_eval.hpp).
 #include "earol/io/trajectory_eval.hpp"
 
 #include <Eigen/SVD>
@@ -291,7 +291,7 @@ EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vecto
   result.ate_mean_m = sum / static_cast<double>(n);
 
   // z drift: align the first pose in position and yaw only. Both frames are gravity-aligned,
-  // so an initial tilt error shows up as drift, as it should (DESIGN.md).
+  // so an initial tilt error shows up as drift, as it should (docs/design.md).
   const double dyaw = yaw_of(T_ref[0].linear()) - yaw_of(T_est[0].linear());
   const Eigen::Matrix3d R_yaw =
       Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -4,7 +4,7 @@ namespace earol::lio {
 
 NavState propagate_state(const NavState& x, const Vec3& gyro_imu, const Vec3& acc_imu,
                          double dt_s) {
-  // EAROL Eq. (3)–(4) as corrected in PAPER-NOTES (gravity added, β_1 read as β_a).
+  // EAROL Eq. (3)–(4) as corrected in docs/paper-notes.md (gravity added, β_1 read as β_a).
   const Vec3 omega = gyro_imu - x.bias_gyro;
   const Vec3 a_world = x.R_world_imu * (acc_imu - x.bias_acc) + x.gravity_world;
   NavState out = x;

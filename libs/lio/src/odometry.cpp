@@ -409,7 +409,7 @@ void Odometry::downsample_and_deskew(double t_end_s, ScanResult& r) {
   r.downsampled_points = static_cast<int>(pts_imu_.size());
   r.voxel_size_m = voxel_size_m_;
   if (config_.adaptive_voxel && occupied > 0) {
-    // EAROL Eq. (12) with N = raw points per occupied voxel (PAPER-NOTES).
+    // EAROL Eq. (12) with N = raw points per occupied voxel (docs/paper-notes.md).
     const double density = static_cast<double>(raw_imu_.size()) / occupied;
     voxel_size_m_ = adapt_voxel_size(voxel_size_m_, density, config_.adaptive_target_density,
                                      config_.adaptive_eta, config_.adaptive_min_voxel_m,
@@ -462,7 +462,7 @@ void Odometry::update_map(const NavState& x) {
 
 void Odometry::refine_tilt() {
   // After take-off the filter knows b_a better than the rest window could: the mount's
-  // roll and pitch follow from the bias-corrected specific force at rest (PAPER-NOTES).
+  // roll and pitch follow from the bias-corrected specific force at rest (docs/paper-notes.md).
   if (!config_.tilt_calibration || !stats_.rest_detected) return;
   const double sigma_ba = std::sqrt(P_.block<3, 3>(kBa, kBa).diagonal().maxCoeff());
   if (sigma_ba > 0.5 * config_.init_bias_acc_std) return;

@@ -30,7 +30,7 @@ double binary_entropy_bits(double p) {
 
 double cell_entropy_bits(double p, double distance_m, double attenuation_per_m) {
   EAROL_CHECK(distance_m >= 0.0, "cell_entropy_bits: distance must be >= 0, got " << distance_m);
-  // EAROL Eq. (H_i), with the paper's "−e^{R_i}" read as e^{−R_i} (PAPER-NOTES).
+  // EAROL Eq. (H_i), with the paper's "−e^{R_i}" read as e^{−R_i} (docs/paper-notes.md).
   return std::exp(-attenuation_per_m * distance_m) * binary_entropy_bits(p);
 }
 

@@ -1,4 +1,4 @@
-// The built-in worlds of DESIGN.md. Coordinates are chosen together with the built-in flight
+// The built-in worlds of docs/design.md. Coordinates are chosen together with the built-in flight
 // paths in flight_path.cpp (which keep clear of every wall).
 #include <sstream>
 

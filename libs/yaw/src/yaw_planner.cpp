@@ -272,7 +272,7 @@ void YawPlanner::build_graph(const YawRequest& r, YawPlan& out) {
   for (int j = 0; j < N; ++j) grid_yaw_rad_[static_cast<std::size_t>(j)] = -kPi + offset + j * dyaw;
   graph_.anchor = static_cast<int>(std::lround((psi0 + kPi - offset) / dyaw)) % N;
 
-  // Node costs α(1 − H̄) + βT (EAROL Eq. (cost), non-negative form of PAPER-NOTES).
+  // Node costs α(1 − H̄) + βT (EAROL Eq. (cost), non-negative form of docs/paper-notes.md).
   const double alpha = config_.alpha, beta = beta_eff_;
   const double dead_zone = deg_to_rad(config_.dead_zone_deg);
   const bool use_entropy = r.entropy != nullptr && alpha > 0.0;

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The vehicle and sensor parameters of the paper (Table I and section VII-A), with the
-/// MID360 mount geometry of PAPER-NOTES.md. One Config-style aggregate per concern, each with
+/// MID360 mount geometry of docs/paper-notes.md. One Config-style aggregate per concern, each with
 /// a validate() that throws earol::Error naming the offending field.
 
 #include <Eigen/Core>
@@ -98,7 +98,7 @@ struct LidarParams {
   /// The MID360's IMU inside its housing, in the LiDAR frame [m] (Livox MID360 manual).
   Eigen::Vector3d t_lidar_imu{0.011, 0.02329, -0.04412};
 
-  /// Rotation of the mount (PAPER-NOTES): tilted = R_y(−20°)·R_x(180°), upright = I.
+  /// Rotation of the mount (docs/paper-notes.md): tilted = R_y(−20°)·R_x(180°), upright = I.
   Eigen::Matrix3d R_body_lidar() const {
     if (mount == LidarMount::kTilted) {
       return so3::rot_y(deg_to_rad(-20.0)) * so3::rot_x(kPi);

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Trajectory accuracy as `earol eval` reports it (DESIGN.md, "Command-line and file
+/// Trajectory accuracy as `earol eval` reports it (docs/design.md, "Command-line and file
 /// contracts"): timestamp association, ATE after SE(3) Umeyama alignment, z drift after a
 /// first-pose position+yaw alignment, the same levelled by the estimator's own gravity
 /// estimate after the resting start, RPE over travelled-distance segments. Eigen only.

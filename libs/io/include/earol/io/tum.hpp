@@ -2,7 +2,7 @@
 /// \file
 /// TUM trajectory files: one pose per line, `t x y z qx qy qz qw` (Hamilton quaternion,
 /// Eigen's x, y, z, w order), `#` comments and blank lines allowed. earol writes
-/// `T_world_body` of the vehicle body frame (DESIGN.md).
+/// `T_world_body` of the vehicle body frame (docs/design.md).
 
 #include <Eigen/Geometry>
 #include <string>

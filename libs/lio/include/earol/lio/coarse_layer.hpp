@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The coarse layer of the dual-layer map (EAROL section IV-B3, PAPER-NOTES "Dual-layer
+/// The coarse layer of the dual-layer map (EAROL section IV-B3, docs/paper-notes.md "Dual-layer
 /// map"): coarse voxels hold summaries (count, Σp, Σppᵀ) of every point inserted into them,
 /// from which a plane is fitted when the fine layer has no neighbours. Like the fine layer it
 /// is dynamically activated: voxels far from the vehicle are evicted, so memory stays bounded.

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// Degeneracy detection of EAROL Eq. (10)–(11) on the scan's information matrix JᵀR⁻¹J
-/// (PAPER-NOTES "Degeneracy"). The information is divided by the sum of the residual weights,
-/// so that the verdict is the geometry's and not the point count's (duplicating every point
-/// changes nothing), and each 3×3 block is taken as its Schur complement (translation with
+/// (docs/paper-notes.md "Degeneracy"). The information is divided by the sum of the residual
+/// weights, so that the verdict is the geometry's and not the point count's (duplicating every
+/// point changes nothing), and each 3×3 block is taken as its Schur complement (translation with
 /// the rotation free, and back), so that translation–rotation coupling counts. Per block the
 /// entropy H = −Σγ_i ln γ_i of the normalised eigenvalues γ_i = λ_i/Σλ; a block with
 /// H < H_th is degenerate along its eigenvectors with γ_i < θ_th whose normalised

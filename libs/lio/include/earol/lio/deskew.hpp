@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Motion compensation of a LiDAR scan: every point expressed in the IMU frame at the scan's
-/// end time (FAST-LIO2; PAPER-NOTES "Undistortion").
+/// end time (FAST-LIO2; docs/paper-notes.md "Undistortion").
 ///
 /// The IMU trajectory over the scan is a table of nodes (t_j, R_j, p_j, v_j) with the
 /// motion (ω_j, a_j) held over [t_j, t_{j+1}]. Two ways to build it from the raw samples:
@@ -9,7 +9,7 @@
 ///   interval the mean of its two samples, as FAST-LIO2's back-propagation uses;
 /// - Bézier (EAROL Eq. (5)): over consecutive IMU triples (k, k+1, k+2) the rate and the
 ///   specific force are quadratic Bézier curves with the control point chosen so that the
-///   curve passes through the middle sample (PAPER-NOTES: C = 2ω_m − (ω_k + ω_{k+2})/2 for
+///   curve passes through the middle sample (docs/paper-notes.md: C = 2ω_m − (ω_k + ω_{k+2})/2 for
 ///   equal spacing; the general form for unequal spacing). Such a curve reproduces a
 ///   quadratic rate profile exactly. It is integrated with `substeps` midpoint steps per
 ///   IMU interval.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The iterated error-state Kalman update of FAST-LIO2 (Xu et al., T-RO 2022, Eq. 18), with
-/// the prior term the EAROL paper's Eq. (13) leaves out (PAPER-NOTES "IESKF update").
+/// the prior term the EAROL paper's Eq. (13) leaves out (docs/paper-notes.md "IESKF update").
 ///
 /// At iterate x^κ with δ = x^κ ⊟ x̂ (x̂, P̂ the propagated prior), J^κ = ∂((x^κ ⊞ Δ) ⊟ x̂)/∂Δ
 /// and P^κ = (J^κ)⁻¹ P̂ (J^κ)⁻ᵀ, the step minimises ‖z + HΔ‖²_{R⁻¹} + ‖(J^κ)⁻¹δ + Δ‖²_{(P^κ)⁻¹}:

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// IMU propagation of the state and its error covariance, EAROL section IV-B with the
-/// PAPER-NOTES corrections: the measured specific force ã − β_a is rotated to the world and
+/// docs/paper-notes.md corrections: the measured specific force ã − β_a is rotated to the world and
 /// gravity is added, v ← v + (R(ã − β_a) + g)Δt, p ← p + vΔt + ½(R(ã − β_a) + g)Δt²,
 /// R ← R·Exp((ω̃ − β_g)Δt). Biases and gravity are constant (bias random walks in Q).
 

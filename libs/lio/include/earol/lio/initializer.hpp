@@ -4,7 +4,7 @@
 ///
 /// At rest the accelerometer measures the specific force f̄ = R_imu_world·(−g) + β_a, which
 /// points up. Eq. (1) (pitch = atan(a_x/a_z)) generalises to the rotation that takes f̄ to +ẑ:
-/// it fixes roll and pitch; yaw is unobservable and comes from the config (PAPER-NOTES).
+/// it fixes roll and pitch; yaw is unobservable and comes from the config (docs/paper-notes.md).
 /// Eq. (2) is the first-order low-pass of the accelerometer used for it.
 
 #include <Eigen/Core>

@@ -5,8 +5,8 @@
 ///
 /// Gravity is kept in R³ (EAROL writes γ_W ∈ R³), not on S² as FAST-LIO2 does: the error
 /// state stays 18-dim as `OdometryState::covariance` documents. Its norm is weakly observable,
-/// so the initial gravity covariance is small and gravity has no process noise (PAPER-NOTES:
-/// "either is fine if documented").
+/// so the initial gravity covariance is small and gravity has no process noise
+/// (docs/paper-notes.md: "either is fine if documented").
 
 #include <Eigen/Core>
 

@@ -6,7 +6,7 @@
 /// The cloud around the sensor is cut into radial shells. On shell s the points define a
 /// function on the unit sphere, f_s(u) = (1/N) Σ_{i ∈ s} δ(u − u_i) (N the number of points in
 /// all shells), expanded in real spherical harmonics: a_lm = ∫ f_s Y_l^m = (1/N) Σ_i
-/// Y_l^m(θ_i, φ_i), θ the polar angle from +z and φ the azimuth (PAPER-NOTES: the paper's
+/// Y_l^m(θ_i, φ_i), θ the polar angle from +z and φ the azimuth (docs/paper-notes.md: the paper's
 /// second angle is the azimuth). A rotation R of the cloud maps the 2l + 1 coefficients of
 /// degree l by an orthogonal matrix (the Wigner D-matrix in the real basis), so the energies
 /// ‖a_l‖ = √(Σ_m a_lm²) do not change under any rotation: the descriptor is the vector of

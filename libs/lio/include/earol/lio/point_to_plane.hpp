@@ -6,7 +6,7 @@
 /// residual with FAST-LIO2's fixed variance (laser_point_cov); the Mahalanobis form divides
 /// by √(nᵀΣn + σ_r²(nᵀu)²): Σ the neighbours' scatter covariance (nᵀΣn is the plane's
 /// thickness variance) and u the beam direction carrying the point's own range noise
-/// (PAPER-NOTES "Residual").
+/// (docs/paper-notes.md "Residual").
 
 #include <Eigen/Core>
 

@@ -6,8 +6,8 @@
 /// Eq. (12).
 ///
 /// Eq. (12), d_new = d_old·exp(−η (N_current − N_target)/N_target), with N a *density*
-/// (raw points per occupied voxel at the current size, PAPER-NOTES): a dense scan gets finer
-/// voxels, a sparse (degenerate, open) one coarser. For points on surfaces N ∝ d², so the
+/// (raw points per occupied voxel at the current size, docs/paper-notes.md): a dense scan gets
+/// finer voxels, a sparse (degenerate, open) one coarser. For points on surfaces N ∝ d², so the
 /// controller contracts to the size where N = N_target.
 
 #include <cstdint>

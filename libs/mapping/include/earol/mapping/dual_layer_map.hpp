@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// EAROL's dual-layer voxel hash map (issue 5 part 6; PAPER-NOTES "Dual-layer map"):
+/// EAROL's dual-layer voxel hash map (issue 5 part 6; docs/paper-notes.md "Dual-layer map"):
 ///  - the fine layer (a VoxelHashMap) holds points for k-NN and plane fits;
 ///  - the coarse layer holds, per coarse voxel, the count, centroid and covariance of every
 ///    point that fell into it: a plane summary the LIO uses as a residual when the fine layer
@@ -9,7 +9,7 @@
 ///    (updated), and voxels that fall farther than active_radius_m + eviction_margin_m behind
 ///    are evicted from both layers, so what is searched is the vehicle's neighbourhood and
 ///    memory stays bounded over a run of any length. (The exported global map is a separate
-///    downsampled map, DESIGN.md.)
+///    downsampled map, docs/design.md.)
 
 #include <Eigen/Core>
 #include <cstddef>

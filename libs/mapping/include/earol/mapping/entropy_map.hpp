@@ -4,7 +4,7 @@
 ///
 ///   H_i = e^{−R_i} · [ −p_i log₂ p_i − (1 − p_i) log₂(1 − p_i) ]
 ///
-/// with R_i the distance of cell i to the vehicle [m]. PAPER-NOTES: the paper's "−e^{R_i}"
+/// with R_i the distance of cell i to the vehicle [m]. docs/paper-notes.md: the paper's "−e^{R_i}"
 /// is read as the attenuation e^{−R_i}. The yaw planner sums H_i inside a sector of polar
 /// angle (azimuth) around the vehicle over the 5 m local map centred on it; the sums are
 /// precomputed per sector (`SectorEntropy`) so that one query is a few additions.

@@ -14,7 +14,7 @@
 ///
 /// The grid is a rolling window of `size_cells` cells stored in a ring buffer: `recenter()`
 /// moves the window with the vehicle and resets only the cells that leave it, so nothing is
-/// copied. A grid that is never recentered is a fixed global grid (DESIGN.md: the global
+/// copied. A grid that is never recentered is a fixed global grid (docs/design.md: the global
 /// entropy figure), built by placing the window once with `place_window()`.
 ///
 /// Cells are addressed by their *global* integer index `floor(p_world / resolution)`; the

@@ -4,7 +4,7 @@
 /// Mahalanobis-weighted point-to-plane residual (issue 4 part 4, issue 5 part 3).
 ///
 /// The residual of a point p against a plane (n, c) is r = nᵀ(p − c); EAROL weights it by
-/// 1/√(σ_r²) (PAPER-NOTES "Residual": r_j = nᵀ(p − c)/√(nᵀΣn) plus the point's own range
+/// 1/√(σ_r²) (docs/paper-notes.md "Residual": r_j = nᵀ(p − c)/√(nᵀΣn) plus the point's own range
 /// noise). Two readings of Σ are provided, and residual_variance() combines them:
 ///  - the paper's: Σ = the neighbours' scatter covariance, so nᵀΣn = λ_min, the plane's
 ///    squared thickness (always available);

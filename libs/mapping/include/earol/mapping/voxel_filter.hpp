@@ -69,7 +69,7 @@ struct AdaptiveVoxelFilterConfig {
   void validate() const;
 };
 
-/// EAROL's adaptive voxel filter. PAPER-NOTES "Adaptive voxel": N is a density — the input
+/// EAROL's adaptive voxel filter. docs/paper-notes.md "Adaptive voxel": N is a density — the input
 /// points per occupied voxel at the current edge — so a dense scan shrinks the voxels and a
 /// sparse (often degenerate) one grows them, "lowering the resolution in degenerate areas".
 /// Each scan is filtered at the current edge d_old; the measured density then sets the edge

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// The quadrotor model the NMPC predicts with (PAPER-NOTES "Control": states p, v, q; inputs
-/// collective thrust and body rates, what a PX4-class flight controller takes in offboard
+/// The quadrotor model the NMPC predicts with (docs/paper-notes.md "Control": states p, v, q;
+/// inputs collective thrust and body rates, what a PX4-class flight controller takes in offboard
 /// mode). Continuous dynamics
 ///   ṗ = v,   v̇ = (1 + η)·(T/m)·R(q)·e_z + g + d,   q̇ = ½ q ⊗ (0, ω),
 /// with the thrust-model error η and the external acceleration d (world frame) supplied by

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The ground vehicles that belong to built-in worlds (DESIGN.md: outdoor's moving ring).
+/// The ground vehicles that belong to built-in worlds (docs/design.md: outdoor's moving ring).
 
 #include <optional>
 #include <string>

@@ -39,7 +39,7 @@ struct FlightPathConfig {
   void validate() const;
 };
 
-/// Seeded perturbation of a built-in path (DESIGN.md `--seed`).
+/// Seeded perturbation of a built-in path (docs/design.md `--seed`).
 struct PathPerturbation {
   Eigen::Vector2d start_offset_m = Eigen::Vector2d::Zero();
   double speed_scale = 1.0;

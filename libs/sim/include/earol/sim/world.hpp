@@ -92,7 +92,7 @@ class World {
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
 
-  /// The built-in worlds of DESIGN.md: maze, outdoor, open_field. Throws earol::Error listing
+  /// The built-in worlds of docs/design.md: maze, outdoor, open_field. Throws earol::Error listing
   /// the known names for any other name.
   /// A built-in world by name. `with_moving_target` = false leaves out the ground vehicle of
   /// the worlds that carry one (outdoor), e.g. to add it as the tracked target instead

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The unconstrained time variables of EAROL §V-A (PAPER-NOTES, "MINCO"): every duration is
+/// The unconstrained time variables of EAROL §V-A (docs/paper-notes.md, "MINCO"): every duration is
 /// T = ½τ² + τ + 1 for τ > 0 and T = 1 / (½τ² − τ + 1) for τ ≤ 0, a C¹ bijection ℝ → (0, ∞)
 /// with T(0) = 1 and T'(0) = 1, so L-BFGS can move τ freely while T stays positive.
 /// Forward (τ → T), inverse (T → τ) and backward (∂K/∂T → ∂K/∂τ) maps.

@@ -24,7 +24,7 @@ inline double unwrap_near(double a_rad, double reference_rad) {
   return reference_rad + angle_diff(a_rad, reference_rad);
 }
 
-/// Heading of a horizontal direction, atan2 (never atan of the ratio: PAPER-NOTES) [rad].
+/// Heading of a horizontal direction, atan2 (never atan of the ratio: docs/paper-notes.md) [rad].
 inline double heading_of(double dx, double dy) { return std::atan2(dy, dx); }
 
 }  // namespace earol::yaw

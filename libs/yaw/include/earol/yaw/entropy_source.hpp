@@ -39,7 +39,7 @@ class SectorEntropySource {
 
 /// A reference source over an explicit list of cells: ΣH_i over the cells whose horizontal
 /// bearing from p lies within ±half_width of the yaw and whose distance is ≤ radius, each
-/// weighted e^{−R_i} (EAROL entropy Eq., "−e^{R_i}" read as e^{−R_i}: PAPER-NOTES). It is a
+/// weighted e^{−R_i} (EAROL entropy Eq., "−e^{R_i}" read as e^{−R_i}: docs/paper-notes.md). It is a
 /// brute-force O(cells) sum, the reference an optimised map can be checked against.
 class CellSectorEntropy final : public SectorEntropySource {
  public:

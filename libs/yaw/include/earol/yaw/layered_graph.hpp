@@ -8,7 +8,7 @@
 /// node `anchor` of a layer −1. An edge (k−1, i) → (k, j) exists when the circular index
 /// distance d(i, j) ≤ max_step (the yaw-rate pruning: ω_max·Δt / Δψ cells) and costs
 ///     node_cost[k·N + j] + step_cost[d(i, j)]
-/// with node_cost = α(1 − H̄) + βT (EAROL Eq. (cost), made non-negative: PAPER-NOTES) and
+/// with node_cost = α(1 − H̄) + βT (EAROL Eq. (cost), made non-negative: docs/paper-notes.md) and
 /// step_cost = γE. Every layer-(L−1) node is a goal. All costs must be ≥ 0 (or +∞ for an
 /// infeasible node), which is what makes Dijkstra valid.
 ///

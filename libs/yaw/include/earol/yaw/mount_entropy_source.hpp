@@ -10,7 +10,9 @@
 /// (`mapping::EntropyMapConfig::local_side_m` × `local_height_m`, the paper's 5 m), skipping
 /// cells closer than `min_distance_m`:
 ///
-///     S(p, ψ) = Σ_{i visible} e^{−λ R_i} · H(p_i)         (EAROL entropy Eq., e^{−R}: PAPER-NOTES)
+///     S(p, ψ) = Σ_{i visible} e^{−λ R_i} · H(p_i)
+///
+/// (EAROL entropy Eq., e^{−R}: docs/paper-notes.md "Yaw cost")
 ///
 /// R_i = |x_i − p|, H the binary entropy of the cell's occupancy probability (unknown cells and
 /// cells outside the grid's window: 1 bit), "visible" = `MountVisibility::is_visible(x_i − p, ψ)`

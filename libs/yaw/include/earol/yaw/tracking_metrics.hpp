@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Tracking-error metrics of the paper's third experiment (PAPER-NOTES "Tracking error"):
+/// Tracking-error metrics of the paper's third experiment (docs/paper-notes.md "Tracking error"):
 /// per control step the angle of the target off the FOV centre (the body forward axis);
 /// cumulative = the sum over steps, maximum = the largest; also the sum of T(ψ) of EAROL
 /// Eq. (T) without the dead zone, and how often the mount actually sees the target.
@@ -78,7 +78,7 @@ inline void share_line_of_sight(std::vector<TrackingStep>& a, std::vector<Tracki
   }
 }
 
-/// The paper's tracking figures over a window (PAPER-NOTES "Tracking error"): from t_from_s
+/// The paper's tracking figures over a window (docs/paper-notes.md "Tracking error"): from t_from_s
 /// on, over the steps with the target in line of sight and within the modelled range.
 struct WindowedTracking {
   double cumulative_deg = 0.0;     ///< Σ angle

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// Visibility model of the MID360 mount (PAPER-NOTES "Geometry of the mount"): for a vehicle
-/// flying level (roll = pitch = 0, the planner's assumption) at yaw ψ, is a point at a given
-/// position relative to the vehicle inside the sensor's elevation band and range? Used by the
+/// Visibility model of the MID360 mount (docs/paper-notes.md "Geometry of the mount"): for a
+/// vehicle flying level (roll = pitch = 0, the planner's assumption) at yaw ψ, is a point at a
+/// given position relative to the vehicle inside the sensor's elevation band and range? Used by the
 /// tracking metrics and the tests; it answers the question the yaw planner exists for: the
 /// tilted mount sees ahead at the target's height and behind only the ground.
 
@@ -25,7 +25,7 @@ class MountVisibility {
   /// lies inside the elevation band and within [max(min_range, blind_radius), max_range].
   bool is_visible(const Eigen::Vector3d& p_rel_world, double yaw_rad) const;
 
-  /// Angle of the point off the FOV centre (= the body forward axis, PAPER-NOTES), signed,
+  /// Angle of the point off the FOV centre (= the body forward axis, docs/paper-notes.md), signed,
   /// in [−π, π): the tracking error of EAROL Eq. (T) before the dead zone [rad].
   static double fov_offset_rad(const Eigen::Vector3d& p_rel_world, double yaw_rad);
 

@@ -10,7 +10,7 @@
 ///
 /// The cost is EAROL Eq. (cost) C = α ΣH_i − β T(ψ) − γ E(ψ), α + β + γ = 1, a reward to
 /// maximise; the search minimises the non-negative α(1 − H̄) + βT + γE per node/edge
-/// (PAPER-NOTES), which orders paths identically up to the constant α per layer.
+/// (docs/paper-notes.md), which orders paths identically up to the constant α per layer.
 /// β_eff = β · target confidence; with YawRequest::visibility, T(ψ) = 1 at yaws whose FOV does
 /// not contain the target, and H̄ comes from whatever SectorEntropySource is given (use
 /// `MountEntropySource` for the mount's real field of view, evaluated at each layer's p(t)).
@@ -144,7 +144,7 @@ struct YawPlan {
 const char* to_string(YawPlan::Status status);
 
 /// ψ(dx, dy) of EAROL Eq. (T) with the dead zone: the target's angle off the FOV centre
-/// (= body forward axis) from atan2 (PAPER-NOTES), 0 inside ±ψ_th [rad].
+/// (= body forward axis) from atan2 (docs/paper-notes.md), 0 inside ±ψ_th [rad].
 double tracking_offset_rad(const Eigen::Vector3d& p_body_world, double yaw_rad,
                            const Eigen::Vector3d& p_target_world, double dead_zone_rad);
 /// T(ψ) of EAROL Eq. (T) through the FOV: 1 (as if maximally off) when `visibility` is given
