@@ -631,7 +631,7 @@ void add_bench_paper_command(CLI::App& app, CommandRunner& runner) {
          << pm(ts["final_global_entropy_bits_differential"], 0) << " | " << pm(ts["entropy_improvement_whole_grid_final_pct"], 2) << " |\n";
       md << "| missions completed | " << pm(ts["success_perception"], 2) << " | " << pm(ts["success_differential"], 2) << " | |\n";
       md << "| ATE RMSE [m] | " << pm(ts["ate_rmse_m_perception"], 3) << " | " << pm(ts["ate_rmse_m_differential"], 3) << " | |\n\n";
-      md << "Definitions (PAPER-NOTES): the route through the mission goals is planned once on the true world "
+      md << "Definitions (docs/paper-notes.md): the route through the mission goals is planned once on the true world "
             "and flown as the same position reference at the same times in both runs (odometry in the loop); "
             "only the yaw source differs, and the target vehicle moves the same way in time. The angle is the "
             "true ring's horizontal bearing off the body's forward axis on the true pose, every 50 Hz control "

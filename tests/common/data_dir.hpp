@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Real recorded data (../shared/data) is found through EAROL_DATA_DIR. Tests that need it
+/// Real recorded data is found through EAROL_DATA_DIR. Tests that need it
 /// call EAROL_REQUIRE_DATA("euroc_mh01") and are skipped, visibly, when it is absent.
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// One shared finite-difference tester for every analytic Jacobian in earol (STYLE.md:
-/// "one shared tester that checks every analytic Jacobian against finite differences on the
-/// manifold"). The caller supplies how to perturb the input (retraction) and how to compare
+/// One shared finite-difference tester for every analytic Jacobian in earol (docs/design.md,
+/// code style 9: every analytic Jacobian is checked against finite differences on the
+/// manifold, by this one tester). The caller supplies how to perturb the input (retraction) and how to compare
 /// outputs (local coordinates), so the same routine serves vectors, SO(3) and SE(3).
 
 #include <gtest/gtest.h>

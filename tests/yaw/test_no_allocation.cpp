@@ -1,4 +1,5 @@
-// A receding-horizon step allocates nothing once the planner's buffers have grown (STYLE.md 10).
+// A receding-horizon step allocates nothing once the planner's buffers have grown
+// (docs/design.md, code style 10).
 // This executable replaces the global operator new to count allocations.
 #include <gtest/gtest.h>
 

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// The three tiers of errors (STYLE.md 8): static_assert for type misuse, EAROL_ASSERT for
-/// hot-path preconditions (debug only), EAROL_CHECK at API boundaries (always on, throws).
+/// The three tiers of errors (docs/design.md, code style 8): static_assert for type misuse,
+/// EAROL_ASSERT for hot-path preconditions (debug only), EAROL_CHECK at API boundaries (always
+/// on, throws).
 
 #include <sstream>
 #include <stdexcept>

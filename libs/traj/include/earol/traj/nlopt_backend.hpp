@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// NLopt's LD_LBFGS as an alternative backend with the same interface as minimize_lbfgs.
-/// nlopt.hpp stays inside src/nlopt_backend.cpp (STYLE.md 11).
+/// nlopt.hpp stays inside src/nlopt_backend.cpp (docs/design.md, code style 11).
 
 #include "earol/traj/lbfgs.hpp"
 

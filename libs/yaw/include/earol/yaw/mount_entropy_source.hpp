@@ -107,7 +107,7 @@ class MountEntropySource final : public SectorEntropySource {
   std::vector<std::int16_t> elevation_lut_;  ///< histogram bin of tan(elevation)
   double tan_lo_ = 0.0, tan_hi_ = 0.0, tan_scale_ = 0.0;
 
-  // Reused per-call buffers (STYLE.md 10).
+  // Reused per-call buffers (docs/design.md, code style 10).
   mutable std::vector<float> cell_entropy_;  ///< window cells, index (ly·nx + lx)·nz + lz
   mutable std::uint64_t cached_version_ = 0;
   mutable bool cached_version_valid_ = false;

@@ -39,7 +39,7 @@ YawMode yaw_mode_from_string(const std::string& name);  ///< throws earol::Error
 
 enum class SearchAlgorithm { kLayeredDp, kDijkstra };
 
-/// The module's one configuration (STYLE.md 2).
+/// The module's one configuration (docs/design.md, code style 2).
 struct Config {
   YawMode mode = YawMode::kPerceptionAware;
   /// Both give the same optimum; Dijkstra (the paper's) is faster on the pruned graph since it
@@ -195,7 +195,7 @@ class YawPlanner {
 
   Config config_;
   std::string config_problem_;  ///< config_.problem(), computed when the config is set
-  // Reused buffers (STYLE.md 10).
+  // Reused buffers (docs/design.md, code style 10).
   std::vector<Eigen::Vector3d> layer_p_world_;
   std::vector<Eigen::Vector3d> layer_v_world_;
   std::vector<double> grid_yaw_rad_;
