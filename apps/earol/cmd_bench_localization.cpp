@@ -32,6 +32,7 @@
 #include "earol/lio/run_recorder.hpp"
 #include "earol/sim/recording.hpp"
 #include "lio_run.hpp"
+#include "run_status.hpp"
 #include "world_loading.hpp"
 
 namespace earol::app {
@@ -376,7 +377,11 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         const double lio_wall0 = wall_clock_s(), lio_cpu0 = process_cpu_s();
         lio::Odometry odom(make_config(recording.vehicle, mode));
         lio::RunRecorder rec;
-        rec.attach(odom);
+        RunStatus status;  // the same divergence rules as `earol lio`
+        odom.set_scan_callback([&rec, &status, &odom](const lio::ScanResult& r, const OdometryState& s) {
+          rec.record(r, s, odom.T_world_map());
+          status.record(r, s);
+        });
         // A driver publishes a scan after its last point: interleave by scan end time.
         Progress progress("lio " + mode);
         std::size_t next_scan = 0;
@@ -391,6 +396,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
           if (i % 200 == 0) progress.update(static_cast<double>(i) / n_imu);
         }
         progress.done(std::to_string(odom.stats().scans_processed) + " scans");
+        status.finish(recording.imu.empty() ? 0.0 : recording.imu.back().stamp_s);
 
         const std::vector<io::TumPose> est = tum_poses(rec);
         EAROL_CHECK(est.size() >= 2, "the odometry (" << mode << ") produced " << est.size()
@@ -400,6 +406,10 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         const io::EvalResult ev = evaluate_lio_run(rec, ref, eval_config);
 
         nlohmann::json j = lio_stats_json(odom, rec);
+        j["diverged"] = status.diverged() || rec.diverged();
+        j["stop_reason"] = run_stop_reason("", status);
+        j["scans_updated"] = status.scans_updated();
+        j["longest_time_without_update_s"] = status.longest_time_without_update_s();
         describe_run(j, ev, mode);
         describe_mount(j, odom);
         j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();
