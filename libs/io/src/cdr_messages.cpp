@@ -161,11 +161,6 @@ std::size_t CdrWriter::grow(std::size_t n) {
 // ---- messages -------------------------------------------------------------------------------
 
 namespace {
-void put_vec3(CdrWriter& w, const Eigen::Vector3d& v) {
-  w.put(v.x());
-  w.put(v.y());
-  w.put(v.z());
-}
 Eigen::Vector3d get_vec3(CdrReader& r) {
   const double x = r.get<double>();
   const double y = r.get<double>();
@@ -181,17 +176,7 @@ std::vector<std::uint8_t> encode_imu_cdr(const RosHeader& header, const ImuSampl
                                          bool acc_in_g) {
   CdrWriter w;
   w.put_header(header);
-  // orientation unknown: identity quaternion with covariance[0] = -1 (sensor_msgs/Imu comment).
-  w.put(0.0);
-  w.put(0.0);
-  w.put(0.0);
-  w.put(1.0);
-  w.put(-1.0);
-  for (int i = 1; i < 9; ++i) w.put(0.0);
-  put_vec3(w, s.gyro_imu);
-  for (int i = 0; i < 9; ++i) w.put(0.0);
-  put_vec3(w, acc_in_g ? Eigen::Vector3d(s.acc_imu / kGravity) : s.acc_imu);
-  for (int i = 0; i < 9; ++i) w.put(0.0);
+  put_imu_fields(w, s, acc_in_g);
   return w.take();
 }
 

@@ -103,11 +103,6 @@ class ByteReader {
   const char* what_;
 };
 
-void put_vec3(ByteWriter& w, const Eigen::Vector3d& v) {
-  w.put(v.x());
-  w.put(v.y());
-  w.put(v.z());
-}
 
 Eigen::Vector3d get_vec3(ByteReader& r) {
   const double x = r.get<double>();
@@ -204,17 +199,7 @@ std::vector<std::uint8_t> encode_imu(const RosHeader& header, const ImuSample& s
   ByteWriter w;
   w.reserve(350 + header.frame_id.size());
   w.put_header(header);
-  // orientation unknown: identity quaternion with covariance[0] = -1 (sensor_msgs/Imu comment).
-  w.put(0.0);
-  w.put(0.0);
-  w.put(0.0);
-  w.put(1.0);
-  w.put(-1.0);
-  for (int i = 1; i < 9; ++i) w.put(0.0);
-  put_vec3(w, s.gyro_imu);
-  for (int i = 0; i < 9; ++i) w.put(0.0);
-  put_vec3(w, acc_in_g ? Eigen::Vector3d(s.acc_imu / kGravity) : s.acc_imu);
-  for (int i = 0; i < 9; ++i) w.put(0.0);
+  put_imu_fields(w, s, acc_in_g);
   return w.take();
 }
 

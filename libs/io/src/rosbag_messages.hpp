@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "earol/core/error.hpp"
+#include "earol/core/math.hpp"
 #include "earol/core/sensor_data.hpp"
 #include "earol/io/tum.hpp"
 
@@ -44,6 +45,33 @@ struct RosHeader {
   std::int64_t stamp_ns = 0;
   std::string frame_id;
 };
+
+/// geometry_msgs/Vector3 through either serializer (Ros1Writer or the CDR writer, whose put()
+/// aligns).
+template <class Writer>
+void put_vec3(Writer& w, const Eigen::Vector3d& v) {
+  w.put(v.x());
+  w.put(v.y());
+  w.put(v.z());
+}
+
+/// The fields of sensor_msgs/Imu after its header, the same in ROS 1 and ROS 2: orientation
+/// unknown (identity quaternion with covariance[0] = −1, as the message's comment asks), the
+/// angular velocity and the linear acceleration (in g when acc_in_g, as the MID360 driver
+/// publishes it), zero covariances.
+template <class Writer>
+void put_imu_fields(Writer& w, const ImuSample& s, bool acc_in_g) {
+  w.put(0.0);
+  w.put(0.0);
+  w.put(0.0);
+  w.put(1.0);
+  w.put(-1.0);
+  for (int i = 1; i < 9; ++i) w.put(0.0);
+  put_vec3(w, s.gyro_imu);
+  for (int i = 0; i < 9; ++i) w.put(0.0);
+  put_vec3(w, acc_in_g ? Eigen::Vector3d(s.acc_imu / kGravity) : s.acc_imu);
+  for (int i = 0; i < 9; ++i) w.put(0.0);
+}
 
 /// ROS 1 serialization: little-endian, packed, a u32 length before strings and arrays.
 class Ros1Writer {
