@@ -830,6 +830,16 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
       auto outside_blind_zone = [&](const LidarPoint& lp) {
         return static_cast<double>(lp.position().squaredNorm()) >= blind_sq;
       };
+      // Every return outside the blind radius into scan_world, with the simulator's ring label
+      // (registered_truth holds the labels of the scan being added).
+      auto add_to_scan_world = [&](const LidarScan& scan_lidar, const Eigen::Isometry3d& T_wl) {
+        for (std::size_t i = 0; i < scan_lidar.points.size(); ++i) {
+          const LidarPoint& lp = scan_lidar.points[i];
+          if (!outside_blind_zone(lp)) continue;
+          scan_world.push_back(T_wl * lp.position());
+          scan_is_ring.push_back(i < registered_truth.object_id.size() && is_ring_id(registered_truth.object_id[i]));
+        }
+      };
       Eigen::Vector3d origin_world;
       // Only a scan the odometry registered since the last frame enters the maps (none during
       // a dropout or after a dropped scan: re-inserting the previous one would double-count).
@@ -843,22 +853,12 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         scans_in_maps = odometry.stats().scans_processed;
         const OdometryState now = odometry_in_world();
         const Eigen::Isometry3d T_wl = now.T_world_body * T_body_lidar;
-        for (std::size_t i = 0; i < registered_scan.points.size(); ++i) {
-          const LidarPoint& lp = registered_scan.points[i];
-          if (!outside_blind_zone(lp)) continue;
-          scan_world.push_back(T_wl * lp.position());
-          scan_is_ring.push_back(i < registered_truth.object_id.size() && is_ring_id(registered_truth.object_id[i]));
-        }
+        add_to_scan_world(registered_scan, T_wl);
         origin_world = T_wl.translation();
       } else if (!use_lio) {
         const Eigen::Isometry3d T_wl = T_world_body_true * T_body_lidar;
         registered_truth = scan_truth;
-        for (std::size_t i = 0; i < full_scan.points.size(); ++i) {
-          const LidarPoint& lp = full_scan.points[i];
-          if (!outside_blind_zone(lp)) continue;
-          scan_world.push_back(T_wl * lp.position());
-          scan_is_ring.push_back(i < registered_truth.object_id.size() && is_ring_id(registered_truth.object_id[i]));
-        }
+        add_to_scan_world(full_scan, T_wl);
         origin_world = T_wl.translation();
       }
       if (!scan_world.empty()) {
