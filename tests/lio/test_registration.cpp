@@ -9,7 +9,7 @@
 
 #include "common/data_dir.hpp"
 #include "earol/lio/registration.hpp"
-#include "earol/lio/voxel_filter.hpp"
+#include "earol/mapping/voxel_filter.hpp"
 #ifdef EAROL_TEST_HAVE_IO
 #include "earol/io/pcd.hpp"
 #endif
@@ -96,9 +96,9 @@ std::vector<Vec3> load_downsampled(const std::string& path, double voxel) {
   const std::vector<Eigen::Vector3f> raw = io::read_pcd_points(path);
   std::vector<Vec3> pts;
   for (const auto& p : raw) pts.push_back(p.cast<double>());
-  VoxelFilter f;
+  mapping::VoxelDownsampler f;
   std::vector<Vec3> out;
-  for (const std::uint32_t i : f.filter(pts, voxel)) out.push_back(pts[i]);
+  f.apply(pts, voxel, out, nullptr, mapping::VoxelRepresentative::kFirst);
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <map>
@@ -175,6 +176,56 @@ TEST(DualLayerMap, MemoryStaysBoundedOverALongDrive) {
   EXPECT_LE(max_bytes_late, steady_bytes * 11 / 10);
   // An unbounded map would have kept every voxel of the 2 km corridor.
   EXPECT_LT(max_voxels_late * 10, static_cast<std::size_t>(steps) * 5 * 40 * 2 * 16 / 10);
+}
+
+TEST(DualLayerMap, ViewsReachTheFineLayerAndTheCoarseLayerCanBeOff) {
+  // The update with views keeps every point's view (the fine layer's view-aware k-NN sees it
+  // from one side only), and coarse_layer = false leaves the coarse layer empty with the same
+  // fine layer.
+  DualLayerMapConfig c;
+  c.fine.view_directions = true;
+  DualLayerMapConfig fine_only = c;
+  fine_only.coarse_layer = false;
+  DualLayerMap a(c), b(fine_only);
+  std::mt19937 rng(3);
+  const Eigen::Vector3d vehicle(0.0, 0.0, 1.0);
+  const std::vector<Eigen::Vector3d> scan = corridor_scan(vehicle, 4000, 10.0, rng);
+  std::vector<Eigen::Vector3d> views(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i) views[i] = (vehicle - scan[i]).normalized();
+  a.update(scan, views, vehicle);
+  b.update(scan, views, vehicle);
+  EXPECT_GT(a.num_coarse_voxels(), 10u);
+  EXPECT_EQ(b.num_coarse_voxels(), 0u);
+  EXPECT_EQ(a.fine().num_points(), b.fine().num_points());
+  // The ground seen from above: found with a view from above, not from below.
+  NeighborBuffer nb;
+  const Eigen::Vector3d q(1.0, 0.5, 0.0);
+  EXPECT_EQ(a.fine().knn(q, Eigen::Vector3d::UnitZ(), 5, 0.5, nb), 5u);
+  EXPECT_EQ(a.fine().knn(q, -Eigen::Vector3d::UnitZ(), 5, 0.5, nb), 0u);
+  EXPECT_FALSE(b.coarse_plane(q).valid);
+  EXPECT_THROW(a.update(scan, std::vector<Eigen::Vector3d>(3), vehicle), Error);
+}
+
+TEST(DualLayerMap, CoarseFlatnessRatioRejectsThickSummaries) {
+  // A coarse voxel filled by a 2 × 2 × 0.4 m slab: λ_min/λ_mid ≈ 0.04 (uniform: 0.4²/2²).
+  DualLayerMapConfig c;
+  c.max_coarse_thickness_m = 1.0;  // only the ratio decides
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3d> slab;
+  for (int i = 0; i < 3000; ++i) slab.emplace_back(2.0 * u(rng), 2.0 * u(rng), 0.4 * u(rng));
+  const Eigen::Vector3d q(1.0, 1.0, 0.2);
+  for (const double ratio : {0.02, 0.08}) {
+    c.max_coarse_flatness_ratio = ratio;
+    DualLayerMap m(c);
+    m.update(slab, Eigen::Vector3d(1.0, 1.0, 1.0));
+    const CoarseVoxel* v = m.coarse_voxel_at(q);
+    ASSERT_NE(v, nullptr);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(v->covariance());
+    const double rel = es.eigenvalues()(0) / es.eigenvalues()(1);
+    EXPECT_NEAR(rel, 0.04, 0.01);
+    EXPECT_EQ(m.coarse_plane(q).valid, rel <= ratio) << "λ_min/λ_mid " << rel << ", ratio " << ratio;
+  }
 }
 
 TEST(DualLayerMap, RejectsNonFiniteVehicleAndSkipsNonFinitePoints) {

@@ -78,6 +78,35 @@ TEST(PlaneFit, RejectsDegenerateAndThickSets) {
   EXPECT_THROW(c.validate(), Error);
 }
 
+TEST(PlaneFit, FlatnessRatioBoundsLambdaMinOverLambdaMid) {
+  // Points on a 2 × 1 rectangle (λ_max = 1/3, λ_mid = 1/12 for a uniform grid's limit) lifted
+  // by ±h along z: λ_min = h². The fit is valid exactly while h² ≤ ratio · λ_mid.
+  std::vector<Eigen::Vector3d> pts;
+  const int n = 21;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) pts.emplace_back(2.0 * i / (n - 1) - 1.0, 1.0 * j / (n - 1) - 0.5, 0.0);
+  double lambda_mid = 0.0;  // closed form of the grid's y variance
+  for (int j = 0; j < n; ++j) lambda_mid += std::pow(1.0 * j / (n - 1) - 0.5, 2) / n;
+  PlaneFitConfig c;
+  c.max_point_distance_m = 0.0;  // only the eigenvalue tests
+  c.max_flatness_ratio = 0.25;
+  for (const double rel : {0.2, 0.24, 0.26, 0.4}) {
+    const double h = std::sqrt(rel * lambda_mid);
+    std::vector<Eigen::Vector3d> lifted = pts;
+    for (std::size_t k = 0; k < lifted.size(); ++k) lifted[k].z() = (k % 2 ? h : -h);
+    const PlaneFit fit = fit_plane(lifted, c);
+    // λ_min of ±h alternating on an odd count: h²(1 − 1/N²); λ_mid from the grid.
+    const double lmin = h * h * (1.0 - 1.0 / std::pow(lifted.size(), 2));
+    EXPECT_NEAR(fit.eigenvalues(0), lmin, 1e-12);
+    EXPECT_NEAR(fit.eigenvalues(1), lambda_mid, 1e-12);
+    EXPECT_EQ(fit.valid, lmin <= 0.25 * lambda_mid) << "λ_min/λ_mid = " << lmin / lambda_mid;
+  }
+  c.max_flatness_ratio = 0.0;
+  EXPECT_THROW(c.validate(), Error);
+  c.max_flatness_ratio = 1.5;
+  EXPECT_THROW(c.validate(), Error);
+}
+
 // PCL's normal estimation (pcl::computePointNormal) on the same neighbourhoods: same normal
 // up to sign, same surface variation λ0 / (λ0 + λ1 + λ2).
 void expect_agrees_with_pcl(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, int k, int queries) {

@@ -29,6 +29,34 @@ mapping::VoxelMapConfig fine_map_config(const Config& c) {
   return m;
 }
 
+/// The matching map: the fine layer above and the coarse plane summaries of EAROL's dual-layer
+/// map, with the acceptance the LIO's k-NN planes have (half the plane thickness on √λ_min,
+/// λ_min ≤ 0.1 λ_mid, at least 5 points). Only points within map_radius_m of the vehicle are
+/// inserted and voxels beyond it are evicted (dynamic activation).
+mapping::DualLayerMapConfig matching_map_config(const Config& c) {
+  mapping::DualLayerMapConfig m;
+  m.fine = fine_map_config(c);
+  m.coarse_voxel_size_m = c.coarse_voxel_m;
+  m.min_coarse_points = 5;
+  m.max_coarse_thickness_m = 0.5 * c.plane_thickness_m;
+  m.max_coarse_flatness_ratio = 0.1;
+  m.coarse_layer = c.dual_layer_map;
+  m.active_radius_m = c.map_radius_m;
+  m.eviction_margin_m = 0.0;
+  m.eviction_interval_m = 2.0;
+  return m;
+}
+
+mapping::AdaptiveVoxelFilterConfig adaptive_voxel_config(const Config& c) {
+  mapping::AdaptiveVoxelFilterConfig a;
+  a.initial_size_m = std::clamp(c.filter_size_surf, c.adaptive_min_voxel_m, c.adaptive_max_voxel_m);
+  a.min_size_m = c.adaptive_min_voxel_m;
+  a.max_size_m = c.adaptive_max_voxel_m;
+  a.target_density = c.adaptive_target_density;
+  a.gain = c.adaptive_eta;
+  return a;
+}
+
 mapping::DownsampledCloudConfig global_map_config(const Config& c) {
   mapping::DownsampledCloudConfig m;
   m.voxel_size_m = c.export_voxel_m;
@@ -60,9 +88,9 @@ Odometry::Odometry(const Config& config)
     : config_(config),
       T_body_imu_(config.T_body_imu),
       rest_(config.rest_gyro_max_rads, config.rest_acc_std_max, config.tilt_lowpass_alpha),
-      map_((config.validate(), fine_map_config(config))),
-      coarse_(config.coarse_voxel_m),
+      map_((config.validate(), matching_map_config(config))),
       global_map_(global_map_config(config)),
+      adaptive_voxel_(adaptive_voxel_config(config)),
       voxel_size_m_(config.filter_size_surf),
       match_options_(MatchOptions::from(config)) {
   noise_.acc_cov = config.acc_cov;
@@ -396,7 +424,9 @@ void Odometry::downsample_and_deskew(double t_end_s, ScanResult& r) {
     occupied = pts_imu_.size();
   } else {
     // The first return of each voxel, then only the kept points are deskewed.
-    const std::vector<std::uint32_t>& kept = voxel_filter_.filter(raw_imu_, voxel_size_m_);
+    first_filter_.apply(raw_imu_, voxel_size_m_, pts_imu_, &kept_,
+                        mapping::VoxelRepresentative::kFirst);
+    const std::vector<std::uint32_t>& kept = kept_;
     pts_imu_.clear();
     pts_t_.clear();
     for (const std::uint32_t i : kept) {
@@ -411,16 +441,14 @@ void Odometry::downsample_and_deskew(double t_end_s, ScanResult& r) {
   if (config_.adaptive_voxel && occupied > 0) {
     // EAROL Eq. (12) with N = raw points per occupied voxel (docs/paper-notes.md).
     const double density = static_cast<double>(raw_imu_.size()) / occupied;
-    voxel_size_m_ = adapt_voxel_size(voxel_size_m_, density, config_.adaptive_target_density,
-                                     config_.adaptive_eta, config_.adaptive_min_voxel_m,
-                                     config_.adaptive_max_voxel_m);
+    voxel_size_m_ = mapping::adaptive_voxel_size(voxel_size_m_, density, adaptive_voxel_);
   }
 }
 
 bool Odometry::linearize(const NavState& x, bool research, LinearizedMeasurement& lin,
                          ScanResult& r) {
   const MatchStats st = linearize_point_to_plane(
-      x, pts_imu_, map_, config_.dual_layer_map ? &coarse_ : nullptr, match_options_, research,
+      x, pts_imu_, map_.fine(), config_.dual_layer_map ? &map_ : nullptr, match_options_, research,
       match_cache_, lin);
   r.coarse_matches = st.coarse_matches;
   r.mean_abs_residual_m = st.mean_abs_residual_m;
@@ -441,23 +469,14 @@ void Odometry::update_map(const NavState& x) {
     for (std::size_t i = 0; i < pts_imu_.size(); ++i) {
       scan_views_[i] = (x.R_world_imu * (origin_imu - pts_imu_[i])).normalized();
     }
-    map_.insert(scan_world_, scan_views_);
+    map_.update(scan_world_, scan_views_, x.p_world_imu);
   } else {
-    map_.insert(scan_world_);
-  }
-  if (config_.dual_layer_map) {
-    for (const Vec3& p : scan_world_) coarse_.insert(p);
+    map_.update(scan_world_, x.p_world_imu);
   }
   if (config_.keep_global_map) global_map_.insert(scan_world_);
   const Eigen::Isometry3d T_world_map = this->T_world_map();
   scan_world_out_.resize(scan_world_.size());
   for (std::size_t i = 0; i < scan_world_.size(); ++i) scan_world_out_[i] = T_world_map * scan_world_[i];
-  // Dynamic activation: only voxels near the vehicle stay in the matching layers.
-  if (++scans_since_eviction_ >= 10) {
-    scans_since_eviction_ = 0;
-    map_.remove_far_from(x.p_world_imu, config_.map_radius_m);
-    if (config_.dual_layer_map) coarse_.remove_far_from(x.p_world_imu, config_.map_radius_m);
-  }
 }
 
 void Odometry::refine_tilt() {

@@ -22,8 +22,8 @@ bool seen_from_other_side(const Vec3& normal, const Vec3& view_query,
 }
 
 MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& p_imu,
-                                    const mapping::VoxelHashMap& map, const CoarseLayer* coarse,
-                                    const MatchOptions& o, bool research, MatchCache& cache,
+                                    const mapping::VoxelHashMap& map,
+                                    const mapping::DualLayerMap* coarse, const MatchOptions& o, bool research, MatchCache& cache,
                                     LinearizedMeasurement& lin) {
   const std::size_t n = p_imu.size();
   if (cache.planes.size() != n) {
@@ -35,6 +35,7 @@ MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& 
     cache.from_coarse.assign(n, 0);
   }
   const double w_fixed = 1.0 / o.laser_point_cov;
+  const mapping::PlaneFitConfig fit_config = fine_plane_fit_config(o.plane_thickness_m);
   MatchStats st;
   double sum_abs = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -44,8 +45,8 @@ MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& 
       const std::size_t found =
           map.knn(p_world, o.num_neighbors, o.max_neighbor_dist_m, cache.neighbors);
       if (static_cast<int>(found) == o.num_neighbors) {
-        cache.ok[i] = fit_plane(cache.neighbors.points.data(), o.num_neighbors,
-                                o.plane_thickness_m, cache.planes[i]);
+        cache.planes[i] = mapping::fit_plane(cache.neighbors, fit_config);
+        cache.ok[i] = cache.planes[i].valid;
         if (cache.ok[i] && o.view_consistent && map.config().view_directions) {
           // A plane whose points were seen from the other side of it is the back face of a
           // thin surface: the scan point lies on a different face (0.2 m away for a wall).
@@ -55,7 +56,8 @@ MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& 
         }
       } else if (coarse) {
         // Dual-layer map: the coarse summary when the fine layer has no neighbours.
-        cache.ok[i] = coarse->plane_at(p_world, o.plane_thickness_m, cache.planes[i]);
+        cache.planes[i] = coarse->coarse_plane(p_world);
+        cache.ok[i] = cache.planes[i].valid;
         cache.from_coarse[i] = cache.ok[i];
       }
     }

@@ -17,6 +17,10 @@ void DualLayerMapConfig::validate() const {
   EAROL_CHECK(
       std::isfinite(max_coarse_thickness_m) && max_coarse_thickness_m > 0.0,
       "DualLayerMapConfig.max_coarse_thickness_m must be positive, got " << max_coarse_thickness_m);
+  EAROL_CHECK(std::isfinite(max_coarse_flatness_ratio) && max_coarse_flatness_ratio > 0.0 &&
+                  max_coarse_flatness_ratio <= 1.0,
+              "DualLayerMapConfig.max_coarse_flatness_ratio must be in (0, 1], got "
+                  << max_coarse_flatness_ratio);
   EAROL_CHECK(std::isfinite(active_radius_m) && active_radius_m > 0.0,
               "DualLayerMapConfig.active_radius_m must be positive, got " << active_radius_m);
   EAROL_CHECK(std::isfinite(eviction_margin_m) && eviction_margin_m >= 0.0,
@@ -32,6 +36,21 @@ DualLayerMap::DualLayerMap(const Config& config)
 
 DualLayerUpdateStats DualLayerMap::update(const std::vector<Eigen::Vector3d>& points_world,
                                           const Eigen::Vector3d& p_world_vehicle) {
+  return update_impl(points_world, nullptr, p_world_vehicle);
+}
+
+DualLayerUpdateStats DualLayerMap::update(const std::vector<Eigen::Vector3d>& points_world,
+                                          const std::vector<Eigen::Vector3d>& views_world,
+                                          const Eigen::Vector3d& p_world_vehicle) {
+  EAROL_CHECK(views_world.size() == points_world.size(),
+              "DualLayerMap::update: " << views_world.size() << " views for "
+                                       << points_world.size() << " points");
+  return update_impl(points_world, &views_world, p_world_vehicle);
+}
+
+DualLayerUpdateStats DualLayerMap::update_impl(const std::vector<Eigen::Vector3d>& points_world,
+                                               const std::vector<Eigen::Vector3d>* views_world,
+                                               const Eigen::Vector3d& p_world_vehicle) {
   EAROL_CHECK(p_world_vehicle.allFinite(),
               "DualLayerMap::update: the vehicle position is not finite");
   DualLayerUpdateStats stats;
@@ -41,17 +60,22 @@ DualLayerUpdateStats DualLayerMap::update(const std::vector<Eigen::Vector3d>& po
   const double r2 = config_.active_radius_m * config_.active_radius_m;
   const double max_abs_m = kMaxVoxelCoordinate * config_.fine.voxel_size_m;  // fine is finer
   active_points_.clear();
-  for (const Eigen::Vector3d& p : points_world)
-    if (voxel_key_in_range(p, max_abs_m) && (p - p_world_vehicle).squaredNorm() <= r2)
-      active_points_.push_back(p);
+  active_views_.clear();
+  for (std::size_t i = 0; i < points_world.size(); ++i) {
+    const Eigen::Vector3d& p = points_world[i];
+    if (!voxel_key_in_range(p, max_abs_m) || (p - p_world_vehicle).squaredNorm() > r2) continue;
+    active_points_.push_back(p);
+    if (views_world) active_views_.push_back((*views_world)[i]);
+  }
   stats.points_active = active_points_.size();
 
   // Fine layer: capped points for k-NN.
-  stats.fine_points_stored = fine_.insert(active_points_);
+  stats.fine_points_stored =
+      views_world ? fine_.insert(active_points_, active_views_) : fine_.insert(active_points_);
 
   // Coarse layer: running moments relative to each voxel's centre.
   const double s = config_.coarse_voxel_size_m;
-  for (const Eigen::Vector3d& p : active_points_) {
+  if (config_.coarse_layer) for (const Eigen::Vector3d& p : active_points_) {
     const VoxelKey key = voxel_key(p, inv_coarse_size_);
     const auto [index, created] =
         coarse_index_.try_emplace(key, static_cast<std::uint32_t>(coarse_.size()));
@@ -114,6 +138,7 @@ PlaneFit DualLayerMap::coarse_plane(const Eigen::Vector3d& p_world, double point
   PlaneFitConfig fit_config;
   fit_config.min_points = config_.min_coarse_points;
   fit_config.max_point_distance_m = config_.max_coarse_thickness_m;  // on √λ_min (moments only)
+  fit_config.max_flatness_ratio = config_.max_coarse_flatness_ratio;
   return plane_from_moments(static_cast<int>(std::min<std::uint64_t>(voxel->count, 1u << 30)),
                             voxel->centroid(voxel_center(voxel->key, config_.coarse_voxel_size_m)),
                             voxel->covariance(), fit_config, point_sigma_m);

@@ -23,7 +23,8 @@ void finish_from_covariance(PlaneFit& fit, const PlaneFitConfig& config, double 
   fit.thickness_m = std::sqrt(fit.eigenvalues(0));
   const double l1 = fit.eigenvalues(0), l2 = fit.eigenvalues(1), l3 = fit.eigenvalues(2);
   fit.valid = fit.num_points >= config.min_points && fit.normal.allFinite() && l3 > 0.0 &&
-              l2 >= config.min_spread_ratio * l3 && l2 > l1;
+              l2 >= config.min_spread_ratio * l3 && l2 > l1 &&
+              l1 <= config.max_flatness_ratio * l2;
 
   fit.has_param_covariance = false;
   fit.param_covariance.setZero();
@@ -52,6 +53,9 @@ void PlaneFitConfig::validate() const {
               "PlaneFitConfig.max_point_distance_m must be finite, got " << max_point_distance_m);
   EAROL_CHECK(std::isfinite(min_spread_ratio) && min_spread_ratio >= 0.0 && min_spread_ratio < 1.0,
               "PlaneFitConfig.min_spread_ratio must be in [0, 1), got " << min_spread_ratio);
+  EAROL_CHECK(std::isfinite(max_flatness_ratio) && max_flatness_ratio > 0.0 &&
+                  max_flatness_ratio <= 1.0,
+              "PlaneFitConfig.max_flatness_ratio must be in (0, 1], got " << max_flatness_ratio);
 }
 
 PlaneFit fit_plane(const Eigen::Vector3d* points, int n, const PlaneFitConfig& config,

@@ -33,6 +33,9 @@ void VoxelDownsampler::apply(const std::vector<Eigen::Vector3d>& points, double 
         ++cells_[*slot].count;
         sums_[*slot] += p;
       }
+    } else if (representative == VoxelRepresentative::kFirst) {
+      if (created) cells_.push_back(Cell{static_cast<std::uint32_t>(i), 1, 0.0});
+      else ++cells_[*slot].count;
     } else {
       const double d2 = (p - voxel_center(key, voxel_size_m)).squaredNorm();
       if (created) {
@@ -86,8 +89,8 @@ void AdaptiveVoxelFilterConfig::validate() const {
 double adaptive_voxel_size(double d_old_m, double density,
                            const AdaptiveVoxelFilterConfig& config) {
   // EAROL Sec. IV: d_new = d_old · exp(−η (N_current − N_target) / N_target), N a density.
-  const double relative_error = (density - config.target_density) / config.target_density;
-  const double d_new = d_old_m * std::exp(-config.gain * relative_error);
+  const double d_new =
+      d_old_m * std::exp(-config.gain * (density - config.target_density) / config.target_density);
   return std::clamp(d_new, config.min_size_m, config.max_size_m);
 }
 

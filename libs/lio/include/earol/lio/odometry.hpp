@@ -17,7 +17,6 @@
 
 #include "earol/core/odometry_state.hpp"
 #include "earol/core/sensor_data.hpp"
-#include "earol/lio/coarse_layer.hpp"
 #include "earol/lio/config.hpp"
 #include "earol/lio/degeneracy.hpp"
 #include "earol/lio/deskew.hpp"
@@ -26,8 +25,8 @@
 #include "earol/lio/initializer.hpp"
 #include "earol/lio/nav_state.hpp"
 #include "earol/lio/registration.hpp"
-#include "earol/lio/voxel_filter.hpp"
 #include "earol/mapping/downsampled_cloud.hpp"
+#include "earol/mapping/dual_layer_map.hpp"
 #include "earol/mapping/voxel_filter.hpp"
 #include "earol/mapping/voxel_map.hpp"
 
@@ -107,8 +106,9 @@ class Odometry {
   /// The global map itself, in the filter's map frame.
   const mapping::DownsampledCloud& global_map() const { return global_map_; }
   /// The matching layers live in the filter's map frame (see `T_world_map()`).
-  const mapping::VoxelHashMap& matching_map() const { return map_; }
-  const CoarseLayer& coarse_layer() const { return coarse_; }
+  const mapping::VoxelHashMap& matching_map() const { return map_.fine(); }
+  /// Both layers of the matching map (fine points and coarse plane summaries).
+  const mapping::DualLayerMap& dual_layer_map() const { return map_; }
   /// Levelling of the filter's map frame: the world frame of every output is the map frame
   /// rotated (about the start position) so that the estimated gravity points along −z.
   ///
@@ -165,10 +165,9 @@ class Odometry {
   std::vector<Vec6> degenerate_dirs_;
 
   // Maps.
-  mapping::VoxelHashMap map_;
-  CoarseLayer coarse_;
+  mapping::DualLayerMap map_;             ///< the matching map (EAROL's dual-layer map)
   mapping::DownsampledCloud global_map_;  ///< the export map (map.pcd)
-  int scans_since_eviction_ = 0;
+  mapping::AdaptiveVoxelFilterConfig adaptive_voxel_;  ///< EAROL Eq. (12)'s law and clamps
 
   // Per-scan buffers, reused.
   std::vector<ImuSample> segment_;
@@ -180,7 +179,8 @@ class Odometry {
   std::vector<Vec3> scan_world_;      ///< map frame, what entered the map
   std::vector<Vec3> scan_views_;      ///< their view directions (towards the LiDAR), map frame
   std::vector<Vec3> scan_world_out_;  ///< the same in the levelled world frame
-  VoxelFilter voxel_filter_;
+  mapping::VoxelDownsampler first_filter_;  ///< first return per voxel (default)
+  std::vector<std::uint32_t> kept_;         ///< its kept indices
   mapping::VoxelDownsampler centroid_filter_;  ///< Config::voxel_centroids
   double voxel_size_m_ = 0.3;
   MatchOptions match_options_;

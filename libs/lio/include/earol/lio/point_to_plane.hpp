@@ -11,27 +11,16 @@
 #include <Eigen/Core>
 
 #include "earol/lio/nav_state.hpp"
+#include "earol/mapping/plane_fit.hpp"
 
 namespace earol::lio {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-/// A local plane: unit normal, centroid, scatter covariance of the points it was fitted to.
-struct PlaneFit {
-  Vec3 normal = Vec3::UnitZ();
-  Vec3 centroid = Vec3::Zero();
-  Mat3 covariance = Mat3::Zero();  ///< scatter of the neighbours [m²]
-  double eigenvalues[3] = {0.0, 0.0, 0.0};  ///< ascending, of `covariance` [m²]
-};
-
-/// PCA plane through `n` points (n ≥ 3). Returns false when the points are not planar:
-/// some point farther than `max_thickness_m` from the plane, or degenerate (collinear).
-bool fit_plane(const Vec3* points, int n, double max_thickness_m, PlaneFit& out);
-
-/// Plane from accumulated moments (count, Σp, Σppᵀ), as the coarse map layer stores them.
-bool fit_plane_from_moments(double count, const Vec3& sum, const Mat3& sum_outer,
-                            double max_thickness_m, PlaneFit& out);
+/// A local plane (mapping::fit_plane, or a coarse voxel's summary): unit normal, centroid,
+/// scatter covariance of the points it was fitted to.
+using PlaneFit = mapping::PlaneFit;
 
 /// Jacobian row of r = nᵀ(R p_imu + p − c) with respect to the pose error [δp, δθ]
 /// (θ the right perturbation of R_world_imu): [nᵀ, (p_imu × Rᵀn)ᵀ].

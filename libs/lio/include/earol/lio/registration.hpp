@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "earol/lio/coarse_layer.hpp"
 #include "earol/lio/config.hpp"
 #include "earol/lio/ieskf.hpp"
 #include "earol/lio/point_to_plane.hpp"
+#include "earol/mapping/dual_layer_map.hpp"
 #include "earol/mapping/voxel_map.hpp"
 
 namespace earol::lio {
@@ -47,6 +47,17 @@ struct MatchOptions {
 };
 
 /// Planes found for the points at the last search, reused between iterations.
+/// The LIO's acceptance of a plane through the k nearest map points: every neighbour within
+/// `plane_thickness_m` of it (FAST-LIO2's check) and λ_min ≤ 0.25 λ_mid (a dominant plane).
+inline mapping::PlaneFitConfig fine_plane_fit_config(double plane_thickness_m) {
+  mapping::PlaneFitConfig c;
+  c.min_points = 3;
+  c.max_point_distance_m = plane_thickness_m;
+  c.min_spread_ratio = 0.0;
+  c.max_flatness_ratio = 0.25;
+  return c;
+}
+
 struct MatchCache {
   std::vector<PlaneFit> planes;
   std::vector<std::uint8_t> ok;
@@ -69,10 +80,12 @@ bool seen_from_other_side(const Vec3& normal, const Vec3& view_query,
                           const mapping::NeighborBuffer& neighbors, int k);
 
 /// Linearises the point-to-plane residuals of `p_imu` (IMU frame, deskewed) at state x.
-/// With `research` the planes are searched again in `map` (and in `coarse`, if given, for
-/// points without fine neighbours); otherwise the cached planes are reused.
+/// With `research` the planes are searched again in `map` (and in the coarse layer of
+/// `coarse`, if given, for points without fine neighbours); otherwise the cached planes are
+/// reused. A k-NN plane is accepted as `fine_plane_fit_config` says.
 MatchStats linearize_point_to_plane(const NavState& x, const std::vector<Vec3>& p_imu,
-                                    const mapping::VoxelHashMap& map, const CoarseLayer* coarse,
+                                    const mapping::VoxelHashMap& map,
+                                    const mapping::DualLayerMap* coarse,
                                     const MatchOptions& options, bool research,
                                     MatchCache& cache, LinearizedMeasurement& lin);
 

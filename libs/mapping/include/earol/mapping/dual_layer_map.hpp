@@ -28,6 +28,8 @@ struct DualLayerMapConfig {
   double coarse_voxel_size_m = 2.0;      ///< coarse layer edge [m]
   int min_coarse_points = 10;            ///< fewer points in a coarse voxel make no summary plane
   double max_coarse_thickness_m = 0.15;  ///< √λ_min above this: the coarse voxel is no plane [m]
+  double max_coarse_flatness_ratio = 1.0;  ///< λ_min / λ_mid above this: no plane (PlaneFitConfig)
+  bool coarse_layer = true;              ///< false: the fine layer only (an ablation)
   double active_radius_m = 60.0;         ///< points farther from the vehicle are not inserted [m]
   double eviction_margin_m = 10.0;       ///< voxels beyond active_radius_m + this are evicted [m]
   double eviction_interval_m = 2.0;      ///< evict once the vehicle moved this far [m] (0: always)
@@ -90,6 +92,14 @@ class DualLayerMap {
   /// the last eviction, voxels beyond active_radius_m + eviction_margin_m are evicted.
   DualLayerUpdateStats update(const std::vector<Eigen::Vector3d>& points_world,
                               const Eigen::Vector3d& p_world_vehicle);
+  /// The same with each point's view direction (towards the sensor) for a fine layer with
+  /// VoxelMapConfig::view_directions; `views_world` must be as long as `points_world`.
+  DualLayerUpdateStats update(const std::vector<Eigen::Vector3d>& points_world,
+                              const std::vector<Eigen::Vector3d>& views_world,
+                              const Eigen::Vector3d& p_world_vehicle);
+
+  /// Whether the fine layer holds no point.
+  bool empty() const { return fine_.empty(); }
 
   /// k-NN in the fine layer (see VoxelHashMap::knn).
   std::size_t knn(const Eigen::Vector3d& query, int k, double max_dist_m,
@@ -132,7 +142,12 @@ class DualLayerMap {
   VoxelHashMap fine_;
   std::vector<CoarseVoxel> coarse_;
   VoxelTable<std::uint32_t> coarse_index_;
+  DualLayerUpdateStats update_impl(const std::vector<Eigen::Vector3d>& points_world,
+                                   const std::vector<Eigen::Vector3d>* views_world,
+                                   const Eigen::Vector3d& p_world_vehicle);
+
   std::vector<Eigen::Vector3d> active_points_;  ///< per-update buffer, reused
+  std::vector<Eigen::Vector3d> active_views_;   ///< their views (update with views), reused
   Eigen::Vector3d last_eviction_position_ = Eigen::Vector3d::Zero();
   bool evicted_once_ = false;
 };

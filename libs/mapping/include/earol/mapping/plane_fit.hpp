@@ -27,6 +27,9 @@ struct PlaneFitConfig {
   double max_point_distance_m = 0.1;  ///< every neighbour within this of the plane [m]
                                       ///< (FAST-LIO2's check); ≤ 0 disables it
   double min_spread_ratio = 1e-3;     ///< λ_mid / λ_max below this = collinear, not a plane
+  /// λ_min / λ_mid above this = no dominant plane (1: only λ_min < λ_mid is required). The
+  /// LIO asks for 0.25 on k-NN fits and 0.1 on coarse summaries.
+  double max_flatness_ratio = 1.0;
 
   /// Throws earol::Error naming the offending field.
   void validate() const;

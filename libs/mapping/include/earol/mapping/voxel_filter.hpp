@@ -22,6 +22,8 @@ namespace earol::mapping {
 enum class VoxelRepresentative {
   kNearestToCenter,  ///< the input point nearest to the voxel centre (default)
   kCentroid,         ///< the mean of the voxel's input points
+  kFirst,            ///< the first input point of the voxel (keeps its own time stamp: the LIO
+                     ///< deskews only the kept points)
 };
 
 /// Downsampler with buffers reused across calls (no allocation once warmed up).
@@ -29,8 +31,8 @@ class VoxelDownsampler {
  public:
   /// One representative per occupied voxel of edge `voxel_size_m` in `out` (cleared first),
   /// in the order the voxels are first met. If `indices` is given it receives, per output
-  /// point, the index of the representative input point (kNearestToCenter) or of the first
-  /// input point of the voxel (kCentroid). Non-finite points are skipped. Throws
+  /// point, the index of the representative input point (kNearestToCenter, kFirst) or of the
+  /// first input point of the voxel (kCentroid). Non-finite points are skipped. Throws
   /// earol::Error if voxel_size_m is not positive and finite.
   void apply(const std::vector<Eigen::Vector3d>& points, double voxel_size_m,
              std::vector<Eigen::Vector3d>& out, std::vector<std::uint32_t>* indices = nullptr,
