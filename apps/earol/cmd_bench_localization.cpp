@@ -144,6 +144,7 @@ io::EvalResult run_laps(const sim::World& world, const sim::FlightPath& lap, int
   eval_config.reference_start_s = gt_first_s;
   const io::EvalResult ev = evaluate_lio_run(rec, ref.finish(), eval_config);
   j = lio_stats_json(odom, rec);
+  j.update(nees_json(rec, ref.kept(), eval_config));
   j["laps"] = laps;
   j["lap_duration_s"] = lap.duration_s();
   j["transfer_s"] = kTransferS;
@@ -379,7 +380,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         lio::RunRecorder rec;
         RunStatus status;  // the same divergence rules as `earol lio`
         odom.set_scan_callback([&rec, &status, &odom](const lio::ScanResult& r, const OdometryState& s) {
-          rec.record(r, s, odom.T_world_map());
+          rec.record(r, s, odom.T_world_map(), odom.T_body_imu());
           status.record(r, s);
         });
         // A driver publishes a scan after its last point: interleave by scan end time.
@@ -411,6 +412,7 @@ void add_bench_localization_command(CLI::App& app, CommandRunner& runner) {
         j["scans_updated"] = status.scans_updated();
         j["longest_time_without_update_s"] = status.longest_time_without_update_s();
         describe_run(j, ev, mode);
+        j.update(nees_json(rec, ref, eval_config));
         describe_mount(j, odom);
         j["points_per_scan_mean"] = recording.scans.empty() ? 0.0 : points / recording.scans.size();
         j["modes_on_recording"] = modes;

@@ -73,7 +73,7 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       lio::RunRecorder rec;
       RunStatus status;
       odom.set_scan_callback([&rec, &status, &odom](const lio::ScanResult& r, const OdometryState& s) {
-        rec.record(r, s, odom.T_world_map());  // with the levelling: trajectory_map.tum
+        rec.record(r, s, odom.T_world_map(), odom.T_body_imu());  // with the levelling: trajectory_map.tum
         status.record(r, s);
       });
       // Progress by message index: the recording's index says how many IMU and LiDAR messages

@@ -52,6 +52,28 @@ std::vector<io::TumPose> tum_poses(const lio::RunRecorder& recorder) {
   return poses;
 }
 
+std::vector<io::StampedPoseCovariance> pose_covariances(const lio::RunRecorder& recorder) {
+  std::vector<io::StampedPoseCovariance> out;
+  out.reserve(recorder.trajectory().size());
+  for (const lio::StampedBodyPose& p : recorder.trajectory()) out.push_back({p.stamp_s, p.covariance});
+  return out;
+}
+
+nlohmann::json nees_json(const lio::RunRecorder& recorder, const std::vector<io::TumPose>& reference,
+                         const io::EvalConfig& config) {
+  const io::NeesResult n =
+      io::evaluate_nees(tum_poses(recorder), pose_covariances(recorder), reference, config);
+  nlohmann::json j;
+  j["nees_poses"] = n.poses;
+  j["nees_position_mean"] = n.position_mean;
+  j["nees_rotation_mean"] = n.rotation_mean;
+  j["nees_position_median"] = n.position_median;
+  j["nees_rotation_median"] = n.rotation_median;
+  j["nees_position_over_chi2_99_pct"] = n.position_over_chi2_99_pct;
+  j["nees_rotation_over_chi2_99_pct"] = n.rotation_over_chi2_99_pct;
+  return j;
+}
+
 std::vector<io::TumPose> map_frame_poses(const lio::RunRecorder& recorder) {
   std::vector<io::TumPose> poses;
   poses.reserve(recorder.trajectory().size());

@@ -39,6 +39,17 @@ std::vector<io::TumPose> map_frame_poses(const lio::RunRecorder& recorder);
 /// (io::evaluate_trajectory's levelled z drifts, `earol eval --est-gravity`).
 std::vector<io::StampedGravity> map_frame_gravity(const lio::RunRecorder& recorder);
 
+/// The recorded body pose covariances ([δp world, δθ body], lio::body_pose_covariance()) at
+/// the stamps of tum_poses().
+std::vector<io::StampedPoseCovariance> pose_covariances(const lio::RunRecorder& recorder);
+
+/// The NEES fields of a run's JSON (io::evaluate_nees of the output trajectory against the
+/// reference): nees_position_mean, nees_rotation_mean, nees_position_median,
+/// nees_rotation_median, nees_position_over_chi2_99_pct, nees_rotation_over_chi2_99_pct,
+/// nees_poses.
+nlohmann::json nees_json(const lio::RunRecorder& recorder, const std::vector<io::TumPose>& reference,
+                         const io::EvalConfig& config);
+
 /// evaluate_trajectory() of the output trajectory, with the levelled z drifts of the
 /// map-frame poses levelled by the odometry's own gravity (per pose and by the last one).
 io::EvalResult evaluate_lio_run(const lio::RunRecorder& recorder,

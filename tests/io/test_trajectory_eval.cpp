@@ -1,6 +1,9 @@
 // `earol eval` metrics against hand-computed values on small synthetic trajectory pairs.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -497,6 +500,102 @@ TEST(ReferenceSelector, RejectsUnorderedStamps) {
   EXPECT_THROW(sel.add_estimate_stamp(1.9), earol::Error);
   EXPECT_THROW(sel.add_estimate_stamp(std::nan("")), earol::Error);
   EXPECT_THROW(ReferenceSelector(0.0), earol::Error);
+}
+
+// NEES against its definition: errors drawn from the very covariance the estimate reports
+// give mean ε ≈ 3 and ≈ 1 % above the χ²₃ 99 % bound; a covariance four times too small
+// (over-confidence) gives ε four times larger.
+struct NeesCase {
+  std::vector<earol::io::TumPose> est, ref;
+  std::vector<earol::io::StampedPoseCovariance> cov;
+};
+
+NeesCase nees_case(double reported_scale, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  // A full 6 × 6 covariance with correlated blocks (only the 3 × 3 diagonal blocks enter).
+  Eigen::Matrix<double, 6, 6> A;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) A(r, c) = 0.3 * g(rng);
+  A.diagonal().array() += 1.0;
+  Eigen::Matrix<double, 6, 6> Sigma = 1e-4 * A * A.transpose();
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(Sigma);
+  const Eigen::Matrix<double, 6, 6> L = llt.matrixL();
+  NeesCase c;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = 0.1 * k;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = (Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(0.2 * std::sin(0.03 * k), Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.5 * t, std::sin(0.1 * t), 1.0 + 0.1 * t);
+    c.ref.push_back({t, T});
+    Eigen::Isometry3d E = T;
+    if (t > 2.05) {  // the alignment pose (first after the 2 s rest) is exact
+      Eigen::Matrix<double, 6, 1> z;
+      for (int i = 0; i < 6; ++i) z(i) = g(rng);
+      const Eigen::Matrix<double, 6, 1> e = L * z;
+      E.translation() += e.head<3>();  // estimate = truth + δp
+      // truth = estimate · Exp(δθ)  ⇒  estimate = truth · Exp(−δθ)
+      E.linear() = T.linear() * Eigen::AngleAxisd(e.tail<3>().norm(), e.tail<3>().normalized())
+                                    .toRotationMatrix()
+                                    .transpose();
+    }
+    c.est.push_back({t, E});
+    c.cov.push_back({t, reported_scale * Sigma});
+  }
+  return c;
+}
+
+TEST(Nees, ConsistentCovarianceGivesThreeAndOnePercent) {
+  const NeesCase c = nees_case(1.0, 5);
+  const earol::io::NeesResult n = earol::io::evaluate_nees(c.est, c.cov, c.ref);
+  EXPECT_GT(n.poses, 2900u);
+  // Mean of χ²₃ over ~2,980 samples: std √(6/N) ≈ 0.045.
+  EXPECT_NEAR(n.position_mean, 3.0, 0.2);
+  EXPECT_NEAR(n.rotation_mean, 3.0, 0.2);
+  EXPECT_NEAR(n.position_median, 2.366, 0.2);
+  EXPECT_NEAR(n.position_over_chi2_99_pct, 1.0, 0.6);
+  EXPECT_NEAR(n.rotation_over_chi2_99_pct, 1.0, 0.6);
+}
+
+TEST(Nees, OverconfidentCovarianceIsFlagged) {
+  const NeesCase c = nees_case(0.25, 5);
+  const earol::io::NeesResult n = earol::io::evaluate_nees(c.est, c.cov, c.ref);
+  EXPECT_NEAR(n.position_mean, 12.0, 0.8);
+  EXPECT_NEAR(n.rotation_mean, 12.0, 0.8);
+  EXPECT_GT(n.position_over_chi2_99_pct, 30.0);
+}
+
+TEST(Nees, YawOffsetOfTheEstimateFrameIsAlignedAway) {
+  // The same case with the estimate in a frame turned 1 rad about z and shifted: the
+  // alignment at the first pose after the rest removes it, the figures stay.
+  NeesCase c = nees_case(1.0, 6);
+  const NeesCase same = c;
+  Eigen::Isometry3d W = Eigen::Isometry3d::Identity();
+  W.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  W.translation() = Eigen::Vector3d(3.0, -2.0, 0.0);
+  for (auto& p : c.est) p.T = W * p.T;
+  for (auto& q : c.cov) {  // position block rotated into the new frame
+    q.covariance.topLeftCorner<3, 3>() =
+        W.linear() * q.covariance.topLeftCorner<3, 3>() * W.linear().transpose();
+    q.covariance.topRightCorner<3, 3>() = W.linear() * q.covariance.topRightCorner<3, 3>();
+    q.covariance.bottomLeftCorner<3, 3>() = q.covariance.topRightCorner<3, 3>().transpose();
+  }
+  const earol::io::NeesResult a = earol::io::evaluate_nees(c.est, c.cov, c.ref);
+  const earol::io::NeesResult b = earol::io::evaluate_nees(same.est, same.cov, same.ref);
+  EXPECT_NEAR(a.position_mean, b.position_mean, 1e-6);
+  EXPECT_NEAR(a.rotation_mean, b.rotation_mean, 1e-6);
+}
+
+TEST(Nees, RejectsBadCovariancesAndMissingStamps) {
+  NeesCase c = nees_case(1.0, 7);
+  std::vector<earol::io::StampedPoseCovariance> bad = c.cov;
+  bad[100].covariance.setZero();
+  EXPECT_THROW(earol::io::evaluate_nees(c.est, bad, c.ref), earol::Error);
+  std::vector<earol::io::StampedPoseCovariance> few(c.cov.begin(), c.cov.begin() + 50);
+  EXPECT_THROW(earol::io::evaluate_nees(c.est, few, c.ref), earol::Error);
+  EXPECT_THROW(earol::io::evaluate_nees(c.est, {}, c.ref), earol::Error);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Trajectory accuracy metrics of `earol eval` (docs/design.md; see trajectory_eval.hpp).
 #include "earol/io/trajectory_eval.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "earol/core/error.hpp"
 #include "earol/core/math.hpp"
+#include "earol/core/so3.hpp"
 
 namespace earol::io {
 
@@ -362,6 +364,85 @@ EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vecto
     result.rpe_trans_pct = 100.0 * trans_sum / static_cast<double>(result.rpe_segments);
     result.rpe_rot_deg_per_m = rot_sum / static_cast<double>(result.rpe_segments);
   }
+  return result;
+}
+
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+}  // namespace
+
+NeesResult evaluate_nees(const std::vector<TumPose>& est,
+                         const std::vector<StampedPoseCovariance>& est_cov,
+                         const std::vector<TumPose>& ref, const EvalConfig& config) {
+  config.validate();
+  const std::vector<std::pair<std::size_t, std::size_t>> pairs =
+      associate_poses(est, ref, config.max_dt_s);
+  EAROL_CHECK(pairs.size() >= 2, "nees: " << pairs.size() << " matched poses, need at least 2");
+  EAROL_CHECK(!est_cov.empty(), "nees: no pose covariances");
+  const auto cov_at = [&](double t) -> const Eigen::Matrix<double, 6, 6>& {
+    const auto it = std::lower_bound(
+        est_cov.begin(), est_cov.end(), t,
+        [](const StampedPoseCovariance& c, double s) { return c.stamp_s < s; });
+    std::size_t k = it == est_cov.end() ? est_cov.size() - 1
+                                        : static_cast<std::size_t>(it - est_cov.begin());
+    if (k > 0 && std::abs(est_cov[k - 1].stamp_s - t) <= std::abs(est_cov[k].stamp_s - t)) --k;
+    EAROL_CHECK(std::abs(est_cov[k].stamp_s - t) <= config.max_dt_s,
+                "nees: no covariance within " << config.max_dt_s << " s of the pose at " << t
+                                              << " s (nearest " << est_cov[k].stamp_s << " s)");
+    return est_cov[k].covariance;
+  };
+
+  // The alignment pose: the first matched pose after the resting start (as the levelled z
+  // drift), in position and yaw.
+  const double t_start =
+      std::isnan(config.reference_start_s) ? ref.front().stamp_s : config.reference_start_s;
+  std::size_t k0 = 0;
+  while (k0 + 1 < pairs.size() && ref[pairs[k0].second].stamp_s < t_start + config.rest_s) ++k0;
+  const Eigen::Isometry3d& E0 = est[pairs[k0].first].T;
+  const Eigen::Isometry3d& G0 = ref[pairs[k0].second].T;
+  const Eigen::Matrix3d R_yaw =
+      Eigen::AngleAxisd(yaw_of(G0.linear()) - yaw_of(E0.linear()), Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+
+  NeesResult result;
+  std::vector<double> eps_p, eps_r;
+  for (std::size_t k = k0 + 1; k < pairs.size(); ++k) {
+    const TumPose& e = est[pairs[k].first];
+    const TumPose& g = ref[pairs[k].second];
+    const Eigen::Matrix<double, 6, 6>& cov = cov_at(e.stamp_s);
+    const Eigen::Vector3d dp =
+        R_yaw * (e.T.translation() - E0.translation()) + G0.translation() - g.T.translation();
+    const Eigen::Matrix3d R_est = R_yaw * e.T.linear();
+    const Eigen::Vector3d dtheta = so3::log(R_est.transpose() * g.T.linear());
+    const Eigen::Matrix3d cov_p = R_yaw * cov.topLeftCorner<3, 3>() * R_yaw.transpose();
+    const Eigen::Matrix3d cov_r = cov.bottomRightCorner<3, 3>();
+    const Eigen::LLT<Eigen::Matrix3d> llt_p(0.5 * (cov_p + cov_p.transpose()));
+    const Eigen::LLT<Eigen::Matrix3d> llt_r(0.5 * (cov_r + cov_r.transpose()));
+    EAROL_CHECK(llt_p.info() == Eigen::Success && llt_r.info() == Eigen::Success,
+                "nees: the covariance at " << e.stamp_s << " s is not positive definite");
+    // The error with the sign of the covariance's convention (estimate minus truth for the
+    // position, truth relative to the estimate for the attitude); ε does not depend on it.
+    eps_p.push_back(dp.dot(llt_p.solve(dp)));
+    eps_r.push_back(dtheta.dot(llt_r.solve(dtheta)));
+  }
+  result.poses = eps_p.size();
+  if (result.poses == 0) return result;
+  const double n = static_cast<double>(result.poses);
+  for (std::size_t i = 0; i < eps_p.size(); ++i) {
+    result.position_mean += eps_p[i] / n;
+    result.rotation_mean += eps_r[i] / n;
+    result.position_over_chi2_99_pct += (eps_p[i] > kChi2Dof3Quantile99) * 100.0 / n;
+    result.rotation_over_chi2_99_pct += (eps_r[i] > kChi2Dof3Quantile99) * 100.0 / n;
+  }
+  result.position_median = median_of(eps_p);
+  result.rotation_median = median_of(eps_r);
   return result;
 }
 

@@ -142,4 +142,37 @@ EvalResult evaluate_trajectory(const std::vector<TumPose>& est, const std::vecto
                                const EvalConfig& config = {},
                                const std::vector<StampedGravity>& est_gravity = {});
 
+/// An estimator's covariance of its pose error at a stamp: [δp (its output frame) [m],
+/// δθ (body frame, right perturbation: R_true = R_est Exp(δθ)) [rad]].
+struct StampedPoseCovariance {
+  double stamp_s = 0.0;
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+};
+
+/// Consistency of an estimator's covariance: the normalised estimation error squared
+/// ε = eᵀ Σ⁻¹ e of position (3 dof) and attitude (3 dof) per matched pose, with the estimate
+/// aligned in position and yaw at the first matched pose after the rest (as the levelled z
+/// drift; the error there is zero by construction, so what is measured is how the covariance
+/// grows against how the error does). A consistent estimator has mean ε ≈ 3 and about 1 % of
+/// the poses above the χ²₃ 99 % bound (11.34); over-confidence shows as larger figures.
+struct NeesResult {
+  std::size_t poses = 0;             ///< matched poses after the alignment pose
+  double position_mean = 0.0;        ///< mean ε_p [1] (3 for a consistent estimator)
+  double rotation_mean = 0.0;        ///< mean ε_θ [1]
+  double position_median = 0.0;      ///< median ε_p [1] (2.37 for χ²₃)
+  double rotation_median = 0.0;      ///< median ε_θ [1]
+  double position_over_chi2_99_pct = 0.0;  ///< poses with ε_p > 11.34 [%] (1 % expected)
+  double rotation_over_chi2_99_pct = 0.0;  ///< poses with ε_θ > 11.34 [%]
+};
+
+/// χ²₃ 99 % quantile.
+inline constexpr double kChi2Dof3Quantile99 = 11.344866730144373;
+
+/// NEES of `est` against `ref` with the covariance of every estimated pose (`est_cov`, the
+/// same stamps as `est`). Throws earol::Error when a matched pose has no covariance within
+/// max_dt_s, a covariance is not symmetric positive definite, or fewer than 2 poses match.
+NeesResult evaluate_nees(const std::vector<TumPose>& est,
+                         const std::vector<StampedPoseCovariance>& est_cov,
+                         const std::vector<TumPose>& ref, const EvalConfig& config = {});
+
 }  // namespace earol::io

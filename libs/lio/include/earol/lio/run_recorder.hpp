@@ -9,9 +9,27 @@
 #include <cmath>
 #include <vector>
 
+#include "earol/core/so3.hpp"
 #include "earol/lio/odometry.hpp"
 
 namespace earol::lio {
+
+/// Covariance of the body pose error [δp (world frame), δθ (body frame, right perturbation)]
+/// from the odometry's IMU error state (`s.covariance`: δp and δθ of the IMU in the filter's
+/// map frame), to first order: p_body = p_imu + R_map_imu t_imu_body, R_world_body =
+/// R_world_imu R_imu_body, and δp_world = R_world_map δp_map (the levelling is no random
+/// variable here).
+inline Eigen::Matrix<double, 6, 6> body_pose_covariance(const OdometryState& s,
+                                                        const Eigen::Isometry3d& T_body_imu,
+                                                        const Eigen::Isometry3d& T_world_map) {
+  const Eigen::Matrix3d R_world_imu = s.T_world_body.linear() * T_body_imu.linear();
+  const Eigen::Vector3d t_imu_body = T_body_imu.inverse().translation();
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
+  J.topLeftCorner<3, 3>() = T_world_map.linear();
+  J.topRightCorner<3, 3>() = -R_world_imu * so3::hat(t_imu_body);
+  J.bottomRightCorner<3, 3>() = T_body_imu.linear();
+  return J * s.covariance.topLeftCorner<6, 6>() * J.transpose();
+}
 
 struct StampedBodyPose {
   double stamp_s = 0.0;
@@ -20,6 +38,8 @@ struct StampedBodyPose {
   Eigen::Vector3d gravity_world = Eigen::Vector3d(0.0, 0.0, -9.81);
   /// The levelling of the filter's map frame at this scan (Odometry::T_world_map()).
   Eigen::Isometry3d T_world_map = Eigen::Isometry3d::Identity();
+  /// Covariance of the pose error [δp world, δθ body] (body_pose_covariance()).
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 
   /// The pose and gravity in the filter's own map frame, unlevelled (what FAST-LIO2 outputs:
   /// its first IMU frame and its gravity estimate there).
@@ -32,17 +52,20 @@ class RunRecorder {
   /// Installs itself as the scan callback of `odom` (which must outlive the recording).
   void attach(Odometry& odom) {
     odom.set_scan_callback([this, &odom](const ScanResult& r, const OdometryState& s) {
-      record(r, s, odom.T_world_map());
+      record(r, s, odom.T_world_map(), odom.T_body_imu());
     });
   }
 
-  /// `T_world_map`: the odometry's levelling at this scan, for the map-frame poses.
+  /// `T_world_map`: the odometry's levelling at this scan, for the map-frame poses;
+  /// `T_body_imu`: its body–IMU extrinsic, for the body pose covariance.
   void record(const ScanResult& r, const OdometryState& s,
-              const Eigen::Isometry3d& T_world_map = Eigen::Isometry3d::Identity()) {
+              const Eigen::Isometry3d& T_world_map = Eigen::Isometry3d::Identity(),
+              const Eigen::Isometry3d& T_body_imu = Eigen::Isometry3d::Identity()) {
     ms_per_scan_.push_back(r.process_ms);
     if (r.status == ScanResult::Status::kUpdated ||
         r.status == ScanResult::Status::kMapInitialised) {
-      trajectory_.push_back({r.stamp_s, s.T_world_body, s.gravity_world, T_world_map});
+      trajectory_.push_back({r.stamp_s, s.T_world_body, s.gravity_world, T_world_map,
+                             body_pose_covariance(s, T_body_imu, T_world_map)});
     }
     if (!s.T_world_body.matrix().allFinite() || !s.covariance.allFinite()) diverged_ = true;
     max_position_std_m_ =
