@@ -55,3 +55,19 @@ add_test(NAME apps_lio_mount_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_
 set_tests_properties(apps_lio_mount_check PROPERTIES LABELS apps TIMEOUT 120)
 earol_cli_test(apps_record_bad_world_voxel 2 "--world-voxel-m" record --world ${CMAKE_CURRENT_BINARY_DIR}/none.pcd --world-voxel-m 0 --out ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
 earol_cli_test(apps_record_bad_path_anchor 2 "--path-anchor" record --world maze --path-anchor centroid --out ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
+# Sharded bench runs: the stable run → shard assignment and the merge's checks (apps/earol/bench_shard.cpp, seconds).
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+earol_add_test(test_apps_bench_shard MODULE apps
+               SOURCES test_bench_shard.cpp ${PROJECT_SOURCE_DIR}/apps/earol/bench_shard.cpp
+                       ${PROJECT_SOURCE_DIR}/apps/earol/bench_jobs.cpp ${PROJECT_SOURCE_DIR}/apps/earol/app_common.cpp
+               LIBS earol::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(test_apps_bench_shard PRIVATE ${PROJECT_SOURCE_DIR}/apps/earol)
+# `earol bench merge`: a shard set without shard 2 exits 2 naming its runs; shards of other options are refused.
+set(_merge ${CMAKE_CURRENT_BINARY_DIR}/bench_merge)
+file(WRITE ${_merge}/shard-1/shard.json [=[{"bench": "tracking", "options": {"world": "maze", "seeds": [1]}, "shard": {"index": 1, "count": 2}, "runs_dir": ".", "runs": []}]=])
+file(WRITE ${_merge}/other/shard.json [=[{"bench": "tracking", "options": {"world": "maze", "seeds": [1, 2]}, "shard": {"index": 2, "count": 2}, "runs_dir": ".", "runs": []}]=])
+earol_cli_test(apps_bench_merge_missing_shard 2 "no_target_s1" bench merge ${_merge}/shard-1 --out ${_merge}/out)
+earol_cli_test(apps_bench_merge_other_options 2 "other options" bench merge ${_merge}/shard-1 ${_merge}/other --out ${_merge}/out)
+earol_cli_test(apps_bench_merge_not_a_shard 2 "holds no shard.json" bench merge ${_merge} --out ${_merge}/out)
+earol_cli_test(apps_bench_paper_bad_shard 2 "--shard" bench paper --out ${_merge}/paper --shard 4/3)
