@@ -4,8 +4,17 @@
 # Debian 12 machine, or as any user once the packages are there.
 #   EAROL_BUILD_TYPE  (default Release)   EAROL_JOBS (default: nproc)
 #   EAROL_CMAKE_ARGS  extra arguments for the CMake configure step
+#   --cluster         also install Slurm and munge (sharded `earol bench` sweeps, the ctest
+#                     label `cluster`); no daemon is configured or started
 set -euo pipefail
 cd "$(dirname "$0")/.."
+cluster=0
+for arg in "$@"; do
+  case $arg in
+    --cluster) cluster=1 ;;
+    *) echo "setup: unknown option '$arg' (only --cluster)" >&2; exit 2 ;;
+  esac
+done
 
 # Each package and why (README "Dependencies" says the same):
 packages=(
@@ -26,6 +35,9 @@ packages=(
   libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev   # ROS 2 bags: rosbag2 .db3 (SQLite), MCAP chunks (zstd, lz4), CRC32 (zlib)
   libceres-dev                      # pose-graph optimisation of the relocalization
 )
+if [ "$cluster" = 1 ]; then
+  packages+=(slurm-wlm munge)       # --cluster: Slurm job arrays of sharded bench sweeps
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The merge of a sharded `earol bench paper` sweep (queued by submit_paper.sh to start after
+# The merge of a sharded `earol bench paper|tracking` sweep (queued by submit_paper.sh to start after
 # every task of the array succeeded): SWEEP_DIR/shard-1..N → SWEEP_DIR/report (results.json,
 # report.md, figures). Shards without a manifest are left out, so that the merge names the
 # runs they miss (exit 2).

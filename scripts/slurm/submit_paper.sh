@@ -2,7 +2,7 @@
 # submit_paper.sh SWEEP_DIR [N_SHARDS]: queue a sharded `earol bench paper` sweep on Slurm, a
 # job array of N shards (bench_paper.sbatch) and its merge (bench_merge.sbatch), which starts
 # when every shard succeeded. SWEEP_DIR must be on a file system all nodes share. Prints the
-# two job ids ("ARRAY_ID MERGE_ID"). Environment: EAROL_EXE, EAROL_SEEDS, EAROL_BENCH_ARGS
+# two job ids ("ARRAY_ID MERGE_ID"). Environment: EAROL_EXE, EAROL_BENCH, EAROL_SEEDS, EAROL_BENCH_ARGS
 # (see bench_paper.sbatch), EAROL_MERGE_ARGS (e.g. --no-plots), EAROL_SBATCH_ARGS (e.g.
 # --partition=...; given to both sbatch calls).
 #   EAROL_SEEDS=1-100 scripts/slurm/submit_paper.sh /shared/sweeps/paper 20

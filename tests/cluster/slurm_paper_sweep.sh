@@ -8,7 +8,8 @@
 # Slurm or munge is not installed (scripts/setup.sh --cluster installs them).
 set -u
 exe=$1; src=$2; work=$3
-seeds=1-2; shards=3; bench_args=--quick
+# EAROL_CLUSTER_BENCH_ARGS="" runs the full-length experiments (the check, ~2x longer).
+seeds=1-2; shards=3; bench_args=${EAROL_CLUSTER_BENCH_ARGS---quick}
 for tool in munged slurmctld slurmd sbatch squeue sinfo scontrol; do
   if ! command -v "$tool" >/dev/null 2>&1 && [ ! -x "/usr/sbin/$tool" ]; then
     echo "SKIP: $tool not found (Debian slurm-wlm and munge; scripts/setup.sh --cluster installs them)"
@@ -24,15 +25,15 @@ elapsed() { echo $(( $(date +%s) - t0 )); }
 tmp=$(mktemp -d /tmp/earol-slurm.XXXXXX)
 chmod 700 "$tmp"
 pids=()
-cleanup() {
+stop_daemons() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null; done
   for pid in "${pids[@]}"; do
     for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -9 "$pid" 2>/dev/null
   done
-  rm -rf "$tmp"
+  pids=()
 }
-trap cleanup EXIT
+trap 'stop_daemons; rm -rf "$tmp"' EXIT
 fail() {
   echo "FAIL: $*"
   for f in "$tmp"/*.log "$work"/sweep/slurm/*.out; do [ -f "$f" ] && { echo "--- $f"; tail -15 "$f"; }; done
@@ -111,6 +112,7 @@ done
 echo "sweep (3 shards + merge) done after $(elapsed) s"
 [ -f "$work/sweep/report/results.json" ] || fail "merge job $merge_id wrote no results.json"
 grep -q "Headline comparisons" "$work/sweep/report/report.md" || fail "the merged report.md lacks its tables"
+stop_daemons  # the cluster's part is done: the rest runs on this machine alone
 
 # --- the same seeds unsharded, on this machine ---
 t1=$(date +%s)
