@@ -116,6 +116,7 @@ stop_daemons  # the cluster's part is done: the rest runs on this machine alone
 
 # --- the same seeds unsharded, on this machine ---
 t1=$(date +%s)
+# shellcheck disable=SC2086  # bench_args: zero or more words
 "$exe" bench paper --out "$work/plain" --seeds "$seeds" $bench_args --jobs 2 --no-plots >"$work/plain.log" 2>&1 ||
   fail "the unsharded run failed (exit $?)"
 echo "unsharded run: $(( $(date +%s) - t1 )) s"
