@@ -32,7 +32,8 @@ Shard parse_shard(const std::string& text) {
   if (text.empty()) return s;
   const std::size_t slash = text.find('/');
   auto number = [&](const std::string& part) {
-    EAROL_CHECK(!part.empty() && part.size() <= 6 && part.find_first_not_of("0123456789") == std::string::npos,
+    EAROL_CHECK(!part.empty() && part.size() <= 6 &&
+                    part.find_first_not_of("0123456789") == std::string::npos,
                 "--shard: '" << text << "' is not K/N (e.g. 2/3)");
     return std::stoi(part);
   };
@@ -57,8 +58,10 @@ void add_shard_option(CLI::App* cmd, std::string& shard_text) {
 
 ShardManifest read_manifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / kManifestName).string();
-  EAROL_CHECK(fs::exists(path), "bench merge: '" << dir << "' holds no " << kManifestName
-                                                 << " (not the --out of a finished `earol bench ... --shard K/N` run)");
+  EAROL_CHECK(
+      fs::exists(path), "bench merge: '"
+                            << dir << "' holds no " << kManifestName
+                            << " (not the --out of a finished `earol bench ... --shard K/N` run)");
   const nlohmann::json j = read_json(path);
   ShardManifest m;
   m.dir = fs::absolute(dir).lexically_normal().string();
@@ -97,7 +100,8 @@ std::vector<std::string> differing_keys(const nlohmann::json& a, const nlohmann:
   for (const auto& [k, v] : b.items()) keys.insert(k);
   std::vector<std::string> out;
   for (const std::string& k : keys) {
-    const nlohmann::json va = a.contains(k) ? a[k] : nlohmann::json(), vb = b.contains(k) ? b[k] : nlohmann::json();
+    const nlohmann::json va = a.contains(k) ? a[k] : nlohmann::json(),
+                         vb = b.contains(k) ? b[k] : nlohmann::json();
     if (va != vb) out.push_back(k + " " + va.dump() + " vs " + vb.dump());
   }
   return out;
@@ -128,10 +132,11 @@ std::vector<std::string> merge_problems(const std::vector<ShardManifest>& shards
                          "' one of `bench " + first.bench + "`: merge shards of one bench");
     } else if (m.options != first.options) {
       problems.push_back("'" + m.dir + "' was run with other options than '" + first.dir + "' (" +
-                         join(differing_keys(m.options, first.options), ", ") + "): merge shards of one sweep");
+                         join(differing_keys(m.options, first.options), ", ") +
+                         "): merge shards of one sweep");
     } else if (m.shard.count != first.shard.count) {
-      problems.push_back("'" + m.dir + "' is shard " + m.shard.str() + ", '" + first.dir + "' shard " +
-                         first.shard.str() + ": merge shards of one N");
+      problems.push_back("'" + m.dir + "' is shard " + m.shard.str() + ", '" + first.dir +
+                         "' shard " + first.shard.str() + ": merge shards of one N");
     }
   }
   if (!problems.empty()) return problems;  // runs of different sweeps are not comparable
@@ -140,23 +145,27 @@ std::vector<std::string> merge_problems(const std::vector<ShardManifest>& shards
   for (const ShardManifest& m : shards) dirs_of_shard[m.shard.index].push_back(m.dir);
   for (const auto& [index, dirs] : dirs_of_shard) {
     if (dirs.size() > 1) {
-      problems.push_back("shard " + std::to_string(index) + "/" + std::to_string(first.shard.count) +
-                         " given " + std::to_string(dirs.size()) + " times: " + join(dirs, ", "));
+      problems.push_back("shard " + std::to_string(index) + "/" +
+                         std::to_string(first.shard.count) + " given " +
+                         std::to_string(dirs.size()) + " times: " + join(dirs, ", "));
     }
   }
   std::map<std::string, std::vector<std::string>> dirs_of_run;
   for (const ShardManifest& m : shards) {
-    for (const nlohmann::json& r : m.runs) dirs_of_run[r["name"].get<std::string>()].push_back(m.dir);
+    for (const nlohmann::json& r : m.runs)
+      dirs_of_run[r["name"].get<std::string>()].push_back(m.dir);
   }
   const std::set<std::string> planned_set(planned.begin(), planned.end());
   std::map<int, std::vector<std::string>> missing_by_shard;
   for (const std::string& name : planned) {
-    if (dirs_of_run.count(name) == 0) missing_by_shard[shard_of(first.bench, name, first.shard.count)].push_back(name);
+    if (dirs_of_run.count(name) == 0)
+      missing_by_shard[shard_of(first.bench, name, first.shard.count)].push_back(name);
   }
   for (const auto& [index, names] : missing_by_shard) {
     const bool given = dirs_of_shard.count(index) > 0;
-    problems.push_back("missing runs of shard " + std::to_string(index) + "/" + std::to_string(first.shard.count) +
-                       (given ? " (its manifest lacks them)" : " (not given)") + ": " + join(names, ", "));
+    problems.push_back(
+        "missing runs of shard " + std::to_string(index) + "/" + std::to_string(first.shard.count) +
+        (given ? " (its manifest lacks them)" : " (not given)") + ": " + join(names, ", "));
   }
   for (const auto& [name, dirs] : dirs_of_run) {
     if (planned_set.count(name) == 0) {
@@ -170,8 +179,9 @@ std::vector<std::string> merge_problems(const std::vector<ShardManifest>& shards
       const std::string name = r["name"].get<std::string>();
       const int owner = shard_of(m.bench, name, m.shard.count);
       if (planned_set.count(name) > 0 && owner != m.shard.index) {
-        problems.push_back("run " + name + " in '" + m.dir + "' (shard " + m.shard.str() + ") belongs to shard " +
-                           std::to_string(owner) + "/" + std::to_string(m.shard.count));
+        problems.push_back("run " + name + " in '" + m.dir + "' (shard " + m.shard.str() +
+                           ") belongs to shard " + std::to_string(owner) + "/" +
+                           std::to_string(m.shard.count));
       }
     }
   }
@@ -199,10 +209,11 @@ bool run_or_collect(RunDriver& driver, std::vector<Job>& jobs, const std::string
     const std::string manifest_path = (fs::path(out) / kManifestName).string();
     if (fs::exists(manifest_path)) {
       const ShardManifest old = read_manifest(out);
-      EAROL_CHECK(old.bench == driver.bench && old.options == driver.options && old.shard.index == driver.shard.index &&
+      EAROL_CHECK(old.bench == driver.bench && old.options == driver.options &&
+                      old.shard.index == driver.shard.index &&
                       old.shard.count == driver.shard.count,
-                  "--out '" << out << "' holds shard " << old.shard.str() << " of `bench " << old.bench
-                            << "` with other options: give each shard its own --out");
+                  "--out '" << out << "' holds shard " << old.shard.str() << " of `bench "
+                            << old.bench << "` with other options: give each shard its own --out");
       fs::remove(manifest_path);  // a rerun that fails leaves no manifest claiming its runs
     }
     std::vector<Job> mine;
@@ -220,13 +231,18 @@ bool run_or_collect(RunDriver& driver, std::vector<Job>& jobs, const std::string
     m.runs_dir = fs::relative(runs_dir, out).lexically_normal().string();
     driver.shard_exit_code = kExitOk;
     for (const Job& j : mine) {
-      m.runs.push_back({{"name", j.name}, {"kind", j.kind}, {"exit_code", j.exit_code}, {"wall_s", j.wall_s},
-                        {"cpu_s", j.cpu_s}, {"max_rss_mb", j.max_rss_mb}, {"reused", j.reused}});
+      m.runs.push_back({{"name", j.name},
+                        {"kind", j.kind},
+                        {"exit_code", j.exit_code},
+                        {"wall_s", j.wall_s},
+                        {"cpu_s", j.cpu_s},
+                        {"max_rss_mb", j.max_rss_mb},
+                        {"reused", j.reused}});
       if (j.exit_code != 0 && j.exit_code != 1) driver.shard_exit_code = kExitFailure;
     }
     write_manifest(m, manifest_path);
-    std::printf("%s: shard %s, %zu of %zu runs\n", manifest_path.c_str(), driver.shard.str().c_str(), mine.size(),
-                jobs.size());
+    std::printf("%s: shard %s, %zu of %zu runs\n", manifest_path.c_str(),
+                driver.shard.str().c_str(), mine.size(), jobs.size());
     return false;
   }
 
@@ -244,12 +260,14 @@ bool run_or_collect(RunDriver& driver, std::vector<Job>& jobs, const std::string
       const std::string name = e.path().filename().string();
       if (name == kManifestName || !e.is_directory()) continue;
       const fs::path target = fs::path(runs_dir) / name;
-      EAROL_CHECK(linked.count(name) == 0, "bench merge: runs/" << name << " is in both '" << linked[name] << "' and '"
+      EAROL_CHECK(linked.count(name) == 0, "bench merge: runs/" << name << " is in both '"
+                                                                << linked[name] << "' and '"
                                                                 << m.dir << "'");
       if (fs::is_symlink(target)) {
         fs::remove(target);
       } else {
-        EAROL_CHECK(!fs::exists(target), "bench merge: '" << target.string() << "' exists: merge into a fresh --out");
+        EAROL_CHECK(!fs::exists(target),
+                    "bench merge: '" << target.string() << "' exists: merge into a fresh --out");
       }
       fs::create_directory_symlink(fs::absolute(e.path()), target);
       linked[name] = m.dir;

@@ -48,12 +48,13 @@ void add_shard_option(CLI::App* cmd, std::string& shard_text);
 
 /// A shard's record of its runs: DIR/shard.json.
 struct ShardManifest {
-  std::string dir;      ///< the shard's --out (absolute)
-  std::string bench;    ///< "paper", "tracking"
+  std::string dir;         ///< the shard's --out (absolute)
+  std::string bench;       ///< "paper", "tracking"
   nlohmann::json options;  ///< what defines the figures (seeds, world, quick, ...)
   Shard shard;
-  std::string runs_dir;    ///< the runs' folders, relative to dir ("runs" or ".")
-  nlohmann::json runs = nlohmann::json::array();  ///< {name, kind, exit_code, wall_s, cpu_s, max_rss_mb, reused}
+  std::string runs_dir;  ///< the runs' folders, relative to dir ("runs" or ".")
+  /// {name, kind, exit_code, wall_s, cpu_s, max_rss_mb, reused} per run of the shard
+  nlohmann::json runs = nlohmann::json::array();
 };
 
 inline constexpr const char* kManifestName = "shard.json";
@@ -72,10 +73,10 @@ struct RunDriver {
   enum class Mode { kAll, kShard, kMerge };
   Mode mode = Mode::kAll;
   std::string bench;
-  nlohmann::json options;               ///< kShard: written into the manifest
-  Shard shard;                          ///< kShard
-  std::vector<ShardManifest> shards;    ///< kMerge: the manifests read
-  int shard_exit_code = 0;              ///< kShard: 0, or 1 when one of its runs failed
+  nlohmann::json options;             ///< kShard: written into the manifest
+  Shard shard;                        ///< kShard
+  std::vector<ShardManifest> shards;  ///< kMerge: the manifests read
+  int shard_exit_code = 0;            ///< kShard: 0, or 1 when one of its runs failed
 
   /// The plain run, or this shard's share when `shard_text` is "K/N".
   static RunDriver for_command(const std::string& bench, const nlohmann::json& options,

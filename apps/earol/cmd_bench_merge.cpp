@@ -27,10 +27,12 @@ struct MergeOptions {
 void add_bench_merge_command(CLI::App& app, CommandRunner& runner) {
   CLI::App* bench = subcommand_group(app, "bench", "Benchmarks and experiments");
   CLI::App* cmd = bench->add_subcommand(
-      "merge", "Merge the shards of a `bench paper|tracking --shard K/N` sweep into one results.json");
+      "merge",
+      "Merge the shards of a `bench paper|tracking --shard K/N` sweep into one results.json");
   auto o = std::make_shared<MergeOptions>();
   cmd->add_option("dirs", o->dirs, "the shards' --out folders")->required();
-  cmd->add_option("--out", o->out, "merged results (results.json, report.md, runs/ linking the shards' runs)")
+  cmd->add_option("--out", o->out,
+                  "merged results (results.json, report.md, runs/ linking the shards' runs)")
       ->required();
   cmd->add_flag("--no-plots", o->no_plots, "skip the figures (bench paper)");
   cmd->callback([&runner, o] {
@@ -41,16 +43,18 @@ void add_bench_merge_command(CLI::App& app, CommandRunner& runner) {
       const std::string out = fs::absolute(o->out).lexically_normal().string();
       for (const std::string& d : o->dirs) {
         driver.shards.push_back(read_manifest(d));
-        EAROL_CHECK(fs::path(driver.shards.back().dir) != fs::path(out).lexically_normal() &&
-                        fs::path(driver.shards.back().dir + "/") != fs::path(out).lexically_normal(),
-                    "bench merge: --out '" << o->out << "' is one of the shard folders: merge into a fresh folder");
+        EAROL_CHECK(
+            fs::path(driver.shards.back().dir) != fs::path(out).lexically_normal() &&
+                fs::path(driver.shards.back().dir + "/") != fs::path(out).lexically_normal(),
+            "bench merge: --out '" << o->out
+                                   << "' is one of the shard folders: merge into a fresh folder");
       }
       driver.bench = driver.shards.front().bench;
       driver.options = driver.shards.front().options;
       if (driver.bench == "paper") return merge_bench_paper(driver, out, o->no_plots);
       if (driver.bench == "tracking") return merge_bench_tracking(driver, out, o->no_plots);
-      throw Error("bench merge: '" + driver.shards.front().dir + "' holds a shard of an unknown bench '" +
-                  driver.bench + "'");
+      throw Error("bench merge: '" + driver.shards.front().dir +
+                  "' holds a shard of an unknown bench '" + driver.bench + "'");
     };
   });
 }

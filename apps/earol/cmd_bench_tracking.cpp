@@ -52,7 +52,7 @@ int bench_tracking(const TrackingOptions& options, RunDriver& driver) {
               (driver.mode == RunDriver::Mode::kShard ? "bench tracking: --shard needs --out DIR" : "bench tracking: --json is required"));
   const std::vector<std::uint64_t> seeds = parse_seeds(o->seeds);
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  const fs::path json_path = fs::absolute(o->json);
+  const fs::path json_path = o->json.empty() ? fs::path() : fs::absolute(o->json);  // none in a shard
   const std::string out = o->out.empty() ? (json_path.parent_path() / ("tracking_" + o->world)).string()
                                          : fs::absolute(o->out).lexically_normal().string();
   fs::create_directories(out);

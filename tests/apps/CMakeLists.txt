@@ -71,3 +71,6 @@ earol_cli_test(apps_bench_merge_missing_shard 2 "no_target_s1" bench merge ${_me
 earol_cli_test(apps_bench_merge_other_options 2 "other options" bench merge ${_merge}/shard-1 ${_merge}/other --out ${_merge}/out)
 earol_cli_test(apps_bench_merge_not_a_shard 2 "holds no shard.json" bench merge ${_merge} --out ${_merge}/out)
 earol_cli_test(apps_bench_paper_bad_shard 2 "--shard" bench paper --out ${_merge}/paper --shard 4/3)
+# A tracking shard that owns none of seed 31's two flights (both hash to shard 1/2) flies nothing and writes its manifest.
+earol_cli_test(apps_bench_tracking_empty_shard 0 "shard 2/2, 0 of 2 runs" bench tracking --world maze --seeds 31 --shard 2/2 --out ${_merge}/tracking_shard_2)
+earol_cli_test(apps_bench_tracking_shard_needs_out 2 "--shard needs --out" bench tracking --world maze --seeds 31 --shard 1/2)

@@ -23,7 +23,8 @@ std::vector<std::string> paper_like_names(int seeds) {
   std::vector<std::string> names;
   for (int s = 1; s <= seeds; ++s) {
     const std::string sd = std::to_string(s);
-    for (const std::string n : {"outdoor_s", "track_perception_s", "track_differential_s", "loc_tilted_s", "loc_upright_s"}) {
+    for (const std::string n : {"outdoor_s", "track_perception_s", "track_differential_s",
+                                "loc_tilted_s", "loc_upright_s"}) {
       names.push_back(n + sd);
     }
   }
@@ -54,7 +55,8 @@ fs::path fresh_dir(const std::string& name) {
 ShardManifest run_shard(const fs::path& base, const std::vector<std::string>& names, int k, int n,
                         const nlohmann::json& options = {{"seeds", {1, 2}}}) {
   const std::string out = (base / ("shard-" + std::to_string(k))).string();
-  RunDriver d = RunDriver::for_command("paper", options, std::to_string(k) + "/" + std::to_string(n));
+  RunDriver d =
+      RunDriver::for_command("paper", options, std::to_string(k) + "/" + std::to_string(n));
   std::vector<Job> jobs = jobs_for(names, out + "/runs");
   EXPECT_FALSE(run_or_collect(d, jobs, out, out + "/runs", "/bin/echo", 2, false, "test"));
   EXPECT_EQ(d.shard_exit_code, 0);
@@ -107,7 +109,8 @@ TEST(BenchShard, EveryRunInExactlyOneShardAndIndependentOfTheOtherRuns) {
       EXPECT_EQ(owner.count(name), 0u) << name << " in two shards";
       owner[name] = k;
       EXPECT_EQ(r["exit_code"].get<int>(), 0);
-      EXPECT_TRUE(fs::exists(base / ("shard-" + std::to_string(k)) / "runs" / name / "log.txt")) << name;
+      EXPECT_TRUE(fs::exists(base / ("shard-" + std::to_string(k)) / "runs" / name / "log.txt"))
+          << name;
     }
   }
   EXPECT_EQ(owner.size(), few.size());
@@ -132,8 +135,10 @@ TEST(BenchShard, MergeChecksNameMissingDuplicatedAndForeignRuns) {
   ASSERT_EQ(p.size(), 1u);
   EXPECT_NE(p[0].find("shard 2/3 (not given)"), std::string::npos) << p[0];
   ASSERT_FALSE(all[1].runs.empty());
-  for (const nlohmann::json& r : all[1].runs) EXPECT_NE(p[0].find(r["name"].get<std::string>()), std::string::npos) << p[0];
-  for (const nlohmann::json& r : all[0].runs) EXPECT_EQ(p[0].find(r["name"].get<std::string>()), std::string::npos) << p[0];
+  for (const nlohmann::json& r : all[1].runs)
+    EXPECT_NE(p[0].find(r["name"].get<std::string>()), std::string::npos) << p[0];
+  for (const nlohmann::json& r : all[0].runs)
+    EXPECT_EQ(p[0].find(r["name"].get<std::string>()), std::string::npos) << p[0];
 
   // The same shard twice (e.g. a copy of its folder): the shard and every run named as duplicated.
   ShardManifest copy = all[0];
@@ -141,7 +146,8 @@ TEST(BenchShard, MergeChecksNameMissingDuplicatedAndForeignRuns) {
   const std::vector<std::string> dup = merge_problems({all[0], all[1], all[2], copy}, names);
   ASSERT_EQ(dup.size(), 1u + all[0].runs.size());
   EXPECT_NE(dup[0].find("shard 1/3 given 2 times"), std::string::npos) << dup[0];
-  for (std::size_t i = 1; i < dup.size(); ++i) EXPECT_EQ(dup[i].rfind("duplicated run ", 0), 0u) << dup[i];
+  for (std::size_t i = 1; i < dup.size(); ++i)
+    EXPECT_EQ(dup[i].rfind("duplicated run ", 0), 0u) << dup[i];
 
   // A run the sweep does not have (a manifest of another seed list would differ in options).
   ShardManifest extra = all[0];
@@ -159,10 +165,12 @@ TEST(BenchShard, MergeChecksNameMissingDuplicatedAndForeignRuns) {
   EXPECT_NE(opt[0].find("quick true vs null"), std::string::npos) << opt[0];
   ShardManifest other_bench = all[1];
   other_bench.bench = "tracking";
-  EXPECT_NE(merge_problems({all[0], other_bench}, names).at(0).find("merge shards of one bench"), std::string::npos);
+  EXPECT_NE(merge_problems({all[0], other_bench}, names).at(0).find("merge shards of one bench"),
+            std::string::npos);
   ShardManifest other_n = all[1];
   other_n.shard.count = 4;
-  EXPECT_NE(merge_problems({all[0], other_n}, names).at(0).find("merge shards of one N"), std::string::npos);
+  EXPECT_NE(merge_problems({all[0], other_n}, names).at(0).find("merge shards of one N"),
+            std::string::npos);
   EXPECT_FALSE(merge_problems({}, names).empty());
   fs::remove_all(base);
 }
@@ -183,7 +191,9 @@ TEST(BenchShard, MergeCollectsTheShardsRunsOrThrows) {
     run_or_collect(merge, jobs, out, out + "/runs", "/bin/false", 1, false, "test");
     ADD_FAILURE() << "a merge without shard 2 did not throw";
   } catch (const Error& e) {
-    for (const nlohmann::json& r : all[1].runs) EXPECT_NE(std::string(e.what()).find(r["name"].get<std::string>()), std::string::npos) << e.what();
+    for (const nlohmann::json& r : all[1].runs)
+      EXPECT_NE(std::string(e.what()).find(r["name"].get<std::string>()), std::string::npos)
+          << e.what();
   }
 
   merge.shards = all;
