@@ -25,7 +25,14 @@ elapsed() { echo $(( $(date +%s) - t0 )); }
 tmp=$(mktemp -d /tmp/earol-slurm.XXXXXX)
 chmod 700 "$tmp"
 pids=()
+ids=""
 stop_daemons() {
+  # Jobs still queued or running (a failed or timed-out sweep) go first, with their processes.
+  if [ -n "$ids" ] && [ ${#pids[@]} -gt 0 ]; then
+    # shellcheck disable=SC2086
+    scancel $ids 2>/dev/null
+    for _ in $(seq 1 50); do squeue -h -j "${ids// /,}" 2>/dev/null | grep -q . || break; sleep 0.2; done
+  fi
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null; done
   for pid in "${pids[@]}"; do
     for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
@@ -34,6 +41,7 @@ stop_daemons() {
   pids=()
 }
 trap 'stop_daemons; rm -rf "$tmp"' EXIT
+trap 'exit 1' INT TERM  # so that the EXIT trap runs when ctest stops the test
 fail() {
   echo "FAIL: $*"
   for f in "$tmp"/*.log "$work"/sweep/slurm/*.out; do [ -f "$f" ] && { echo "--- $f"; tail -15 "$f"; }; done
