@@ -2,11 +2,14 @@
 #include "bench_shard.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -277,25 +280,39 @@ bool run_or_collect(RunDriver& driver, std::vector<Job>& jobs, const std::string
   for (const ShardManifest& m : driver.shards) {
     for (const nlohmann::json& r : m.runs) record[r["name"].get<std::string>()] = &r;
   }
-  Progress progress(label + ": merging " + std::to_string(jobs.size()) + " runs");
-  std::vector<std::string> after_errors;
-  for (std::size_t k = 0; k < jobs.size(); ++k) {
-    Job& j = jobs[k];
+  for (Job& j : jobs) {
     const nlohmann::json& r = *record.at(j.name);
     j.exit_code = r["exit_code"].get<int>();
     j.wall_s = r.value("wall_s", 0.0);
     j.cpu_s = r.value("cpu_s", 0.0);
     j.max_rss_mb = r.value("max_rss_mb", 0.0);
     j.reused = r.value("reused", false);
-    if (j.after && (j.exit_code == 0 || j.exit_code == 1)) {
-      try {
-        j.after();
-      } catch (const std::exception& e) {
-        after_errors.push_back(j.name + ": " + e.what());
-      }
-    }
-    progress.update(static_cast<double>(k + 1) / static_cast<double>(jobs.size()), j.name);
   }
+  // The jobs' `after` (e.g. an outdoor map's accuracy), `n_jobs` at a time as in run_jobs.
+  Progress progress(label + ": merging " + std::to_string(jobs.size()) + " runs");
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> finished{0};
+  std::mutex mutex;
+  std::vector<std::string> after_errors;
+  auto worker = [&] {
+    for (std::size_t k = next++; k < jobs.size(); k = next++) {
+      Job& j = jobs[k];
+      if (j.after && (j.exit_code == 0 || j.exit_code == 1)) {
+        try {
+          j.after();
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          after_errors.push_back(j.name + ": " + e.what());
+        }
+      }
+      const int n = ++finished;
+      std::lock_guard<std::mutex> lock(mutex);
+      progress.update(static_cast<double>(n) / static_cast<double>(jobs.size()), j.name);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int k = 0; k < std::max(1, n_jobs); ++k) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
   progress.done();
   EAROL_CHECK(after_errors.empty(), "reading the runs' outputs failed: " << after_errors.front());
   return true;

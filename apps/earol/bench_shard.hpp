@@ -77,6 +77,7 @@ struct RunDriver {
   Shard shard;                        ///< kShard
   std::vector<ShardManifest> shards;  ///< kMerge: the manifests read
   int shard_exit_code = 0;            ///< kShard: 0, or 1 when one of its runs failed
+  int merge_jobs = 1;                 ///< kMerge: the jobs' `after` run this many at a time
 
   /// The plain run, or this shard's share when `shard_text` is "K/N".
   static RunDriver for_command(const std::string& bench, const nlohmann::json& options,
@@ -89,7 +90,7 @@ struct RunDriver {
 /// the bench stops, returning driver.shard_exit_code. kMerge: checks the shards against the
 /// planned runs (throws earol::Error listing every problem: exit 2), links the shards' run
 /// folders into `runs_dir`, takes each run's exit code and times from its manifest, runs the
-/// jobs' `after` and returns true.
+/// jobs' `after` (`n_jobs` at a time) and returns true.
 bool run_or_collect(RunDriver& driver, std::vector<Job>& jobs, const std::string& out,
                     const std::string& runs_dir, const std::string& exe, int n_jobs, bool reuse,
                     const std::string& label);

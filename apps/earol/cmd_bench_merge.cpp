@@ -1,4 +1,4 @@
-// `earol bench merge DIR... --out REPORT_DIR [--no-plots]`: the shards of a sharded
+// `earol bench merge DIR... --out REPORT_DIR [--no-plots] [--jobs N]`: the shards of a sharded
 // `earol bench paper|tracking ... --shard K/N --out DIR` sweep, merged into the results.json
 // and report.md (paper) an unsharded run of the same options writes, by the bench's own
 // aggregation. Missing, duplicated or foreign runs and shards of other benches or options are
@@ -20,6 +20,7 @@ struct MergeOptions {
   std::vector<std::string> dirs;
   std::string out;
   bool no_plots = false;
+  int jobs = 2;
 };
 
 }  // namespace
@@ -35,11 +36,15 @@ void add_bench_merge_command(CLI::App& app, CommandRunner& runner) {
                   "merged results (results.json, report.md, runs/ linking the shards' runs)")
       ->required();
   cmd->add_flag("--no-plots", o->no_plots, "skip the figures (bench paper)");
+  cmd->add_option("--jobs", o->jobs, "runs whose outputs are read at a time (e.g. map accuracy)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   cmd->callback([&runner, o] {
     runner.run = [o] {
       namespace fs = std::filesystem;
       RunDriver driver;
       driver.mode = RunDriver::Mode::kMerge;
+      driver.merge_jobs = o->jobs;
       const std::string out = fs::absolute(o->out).lexically_normal().string();
       for (const std::string& d : o->dirs) {
         driver.shards.push_back(read_manifest(d));

@@ -736,7 +736,7 @@ int merge_bench_paper(RunDriver& driver, const std::string& out, bool no_plots) 
   o.seeds.clear();
   for (const auto& s : driver.options.at("seeds")) o.seeds += (o.seeds.empty() ? "" : ",") + std::to_string(s.get<std::uint64_t>());
   o.quick = driver.options.at("quick").get<bool>();
-  o.jobs = 1;
+  o.jobs = driver.merge_jobs;
   o.no_plots = no_plots;
   return bench_paper(o, driver);
 }

@@ -179,6 +179,7 @@ int merge_bench_tracking(RunDriver& driver, const std::string& out, bool /*no_pl
   for (const auto& s : driver.options.at("seeds")) o.seeds += (o.seeds.empty() ? "" : ",") + std::to_string(s.get<std::uint64_t>());
   o.json = out + "/results.json";
   o.out = out + "/runs";
+  o.jobs = driver.merge_jobs;
   return bench_tracking(o, driver);
 }
 

@@ -14,4 +14,5 @@ for k in $(seq 1 "$EAROL_SHARDS"); do
 done
 if [ ${#dirs[@]} = 0 ]; then echo "bench_merge: no shard of $EAROL_SWEEP_DIR finished" >&2; exit 2; fi
 # shellcheck disable=SC2086
-exec "${EAROL_EXE:-earol}" bench merge "${dirs[@]}" --out "$EAROL_SWEEP_DIR/report" ${EAROL_MERGE_ARGS:-}
+exec "${EAROL_EXE:-earol}" bench merge "${dirs[@]}" --out "$EAROL_SWEEP_DIR/report" \
+  --jobs "${SLURM_CPUS_PER_TASK:-1}" ${EAROL_MERGE_ARGS:-}

@@ -3,6 +3,7 @@
 // the merge's checks of a shard set (missing, duplicated, foreign runs; other bench, options, N).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -197,7 +198,7 @@ TEST(BenchShard, MergeCollectsTheShardsRunsOrThrows) {
   }
 
   merge.shards = all;
-  int afters = 0;
+  std::atomic<int> afters{0};  // the jobs' `after` run on 2 threads
   for (Job& j : jobs) {
     j.after = [&afters, dir = j.dir] {
       EXPECT_TRUE(fs::exists(dir + "/log.txt")) << dir;
@@ -205,8 +206,8 @@ TEST(BenchShard, MergeCollectsTheShardsRunsOrThrows) {
     };
   }
   // /bin/false would fail every job: nothing runs in a merge.
-  EXPECT_TRUE(run_or_collect(merge, jobs, out, out + "/runs", "/bin/false", 1, false, "test"));
-  EXPECT_EQ(afters, static_cast<int>(jobs.size()));
+  EXPECT_TRUE(run_or_collect(merge, jobs, out, out + "/runs", "/bin/false", 2, false, "test"));
+  EXPECT_EQ(afters.load(), static_cast<int>(jobs.size()));
   for (const Job& j : jobs) {
     EXPECT_EQ(j.exit_code, 0) << j.name;
     EXPECT_TRUE(fs::is_symlink(j.dir)) << j.dir;
