@@ -99,7 +99,7 @@ TEST(BenchShard, EveryRunInExactlyOneShardAndIndependentOfTheOtherRuns) {
     }
   }
   // The shard runs: each run of the sweep in the manifest of exactly one shard, and the runs of
-  // seeds 1-2 where they are in a sweep of seeds 1-40 (a seed's runs do not move).
+  // seeds 1-2 where they are in a sweep of seeds 1-10 (a seed's runs do not move).
   const fs::path base = fresh_dir("exactly_one");
   std::map<std::string, int> owner;
   for (int k = 1; k <= 3; ++k) {
@@ -115,7 +115,22 @@ TEST(BenchShard, EveryRunInExactlyOneShardAndIndependentOfTheOtherRuns) {
     }
   }
   EXPECT_EQ(owner.size(), few.size());
-  for (const std::string& name : few) EXPECT_EQ(owner[name], shard_of("paper", name, 3)) << name;
+  // The same shards of a 10-seed sweep: seeds 1-2's runs are where they were.
+  const std::vector<std::string> ten = paper_like_names(10);
+  const fs::path base_many = fresh_dir("exactly_one_many");
+  std::size_t many_runs = 0;
+  for (int k = 1; k <= 3; ++k) {
+    const ShardManifest m = run_shard(base_many, ten, k, 3, {{"seeds", "1-10"}});
+    many_runs += m.runs.size();
+    for (const nlohmann::json& r : m.runs) {
+      const auto it = owner.find(r["name"].get<std::string>());
+      if (it != owner.end()) {
+        EXPECT_EQ(it->second, k) << it->first << " moved";
+      }
+    }
+  }
+  EXPECT_EQ(many_runs, ten.size());
+  fs::remove_all(base_many);
   // The runs are spread: with 10 runs over 3 shards, no shard holds them all.
   std::set<int> used;
   for (const auto& [name, k] : owner) used.insert(k);
