@@ -61,6 +61,12 @@ for _ in $(seq 1 50); do [ -S "$tmp/munge/munge.sock" ] && break; sleep 0.1; don
 
 # --- slurm.conf: one node, no cgroups, no accounting, ports picked at random ---
 port=$(( 20000 + RANDOM % 20000 ))
+if command -v ss >/dev/null 2>&1; then  # two free ports, if ss can tell
+  for _ in $(seq 1 20); do
+    ss -Htln | awk '{print $4}' | grep -qE ":($port|$(( port + 1 )))\$" || break
+    port=$(( 20000 + RANDOM % 20000 ))
+  done
+fi
 user=$(id -un)
 mkdir -p "$tmp/state" "$tmp/spool"
 cat > "$tmp/slurm.conf" <<CONF
