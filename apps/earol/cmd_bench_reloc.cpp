@@ -33,10 +33,12 @@
 #include "earol/core/so3.hpp"
 #include "earol/lio/keyframe_db.hpp"
 #include "earol/lio/relocalizer.hpp"
+#include "earol/lio/virtual_views.hpp"
 #include "earol/mapping/voxel_map.hpp"
 #include "earol/sim/flight_path.hpp"
 #include "earol/sim/mid360.hpp"
 #include "earol/sim/world.hpp"
+#include "earol/yaw/visibility.hpp"
 
 namespace earol::app {
 namespace {
@@ -51,6 +53,7 @@ struct RelocOptions {
   double keyframe_m = 1.0;
   double keyframe_deg = 15.0;
   double offset_m = 0.5;
+  int virtual_headings = lio::VirtualViewConfig{}.headings;
   std::string json_path;
 };
 
@@ -135,6 +138,32 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   }
   EAROL_CHECK(db.size() >= 2, "bench reloc: the mapping run of " << o.world << " took " << db.size()
                                                                  << " keyframes");
+  // Views of the map at other headings from the keyframe positions (one per 0.5 m).
+  const std::size_t real_keyframes = db.size();
+  double virtual_ms = 0.0;
+  {
+    const auto t0 = Clock::now();
+    std::vector<Eigen::Vector3d> positions;
+    for (const lio::Keyframe& kf : db.keyframes()) {
+      const Eigen::Vector3d p = kf.T_world_body.translation();
+      if (std::none_of(positions.begin(), positions.end(),
+                       [&](const Eigen::Vector3d& q) { return (q - p).norm() < 0.5; })) {
+        positions.push_back(p);
+      }
+    }
+    lio::VirtualViewConfig vcfg;
+    vcfg.headings = o.virtual_headings;
+    vcfg.sensor_height_m = cfg.lidar_origin_body.z();
+    const yaw::MountVisibility visibility(lidar);
+    const std::vector<lio::Keyframe> views = lio::render_virtual_keyframes(
+        map.points(), positions,
+        [&](const Eigen::Vector3d& p_rel, double yaw_rad) {
+          return visibility.is_visible(p_rel, yaw_rad);
+        },
+        vcfg, cfg);
+    for (const lio::Keyframe& kf : views) db.add(kf);
+    virtual_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
 
   // 2. Restarts.
   const lio::Relocalizer reloc(cfg, db, map);
@@ -251,7 +280,9 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   j["world"] = o.world;
   j["seed"] = o.seed;
   j["restarts"] = o.restarts;
-  j["keyframes"] = db.size();
+  j["keyframes"] = real_keyframes;
+  j["virtual_keyframes"] = db.size() - real_keyframes;
+  j["virtual_keyframes_ms"] = virtual_ms;
   j["map_points"] = map.num_points();
   j["frames_per_cloud"] = o.frames;
   j["reloc_success_pct"] = 100.0 * success / n;
@@ -302,6 +333,9 @@ void add_bench_reloc_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--offset-m", o->offset_m,
                   "largest horizontal offset of a restart from the path [m]")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--virtual-headings", o->virtual_headings,
+                  "views of the map rendered per keyframe position (0 = none)")
+      ->check(CLI::Range(0, 360));
   cmd->add_option("--json", o->json_path, "write the results to this JSON file")->required();
   cmd->callback([&runner, o] {
     runner.run = [o] {

@@ -67,7 +67,7 @@ struct RelocalizerConfig {
   Vec3 lidar_origin_body = Vec3::Zero();
   int sh_candidates = 4;             ///< keyframes taken from the spherical-harmonic search
   int scan_context_candidates = 10;  ///< keyframes taken from the Scan Context search
-  int ring_key_candidates = 25;      ///< Scan Context's ring-key preselection
+  int ring_key_candidates = 200;     ///< Scan Context's ring-key preselection
 
   double descriptor_voxel_m = 0.1;  ///< downsampling before the descriptors (0 = none) [m]
   /// The spherical-harmonic descriptor leaves out points on horizontal local planes (the
