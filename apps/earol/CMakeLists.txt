@@ -39,4 +39,5 @@ set_target_properties(earol_app PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INS
 target_sources(earol_app PRIVATE flight_stack.cpp)
 target_compile_definitions(earol_app PRIVATE EAROL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Helpers shared by several subcommands (not subcommands themselves, hence not cmd_*.cpp).
-target_sources(earol_app PRIVATE lio_run.cpp run_status.cpp world_loading.cpp mount_check.cpp bench_jobs.cpp)
+target_sources(earol_app PRIVATE lio_run.cpp run_status.cpp world_loading.cpp mount_check.cpp bench_jobs.cpp
+  site_map_session.cpp)

@@ -22,6 +22,7 @@
 #include "lio_run.hpp"
 #include "mount_check.hpp"
 #include "run_status.hpp"
+#include "site_map_session.hpp"
 
 namespace earol::app {
 
@@ -30,7 +31,7 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       app.add_subcommand("lio", "Run the LiDAR-inertial odometry over a ROS 1 or ROS 2 recording");
   struct Options {
     std::string bag, config, out, json, platform, mount = "tilted", mode = "earol",
-                format = "mcap";
+                format = "mcap", save_map, load_map;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--bag", o->bag,
@@ -51,6 +52,10 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
                   "result file for viewers: mcap (DIR/result.mcap, ROS 2) or ros1 (DIR/result.bag)")
       ->check(CLI::IsMember({"mcap", "ros1"}));
   cmd->add_option("--json", o->json, "also write stats.json's content here");
+  cmd->add_option("--save-map", o->save_map,
+                  "write the site map (keyframes, descriptors, map, pose graph) to DIR");
+  cmd->add_option("--load-map", o->load_map,
+                  "start in the site map in DIR: relocalize once in flight, write poses in its frame");
   cmd->footer(
       "Exit status: 0 when the run kept track; 1 when it diverged or lost track (position std "
       "> 10 m, speed > 50 m/s, > 10 km from the start, or > 5 s without a LiDAR update; the "
@@ -72,9 +77,17 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       lio::Odometry odom(rc.lio);
       lio::RunRecorder rec;
       RunStatus status;
-      odom.set_scan_callback([&rec, &status, &odom](const lio::ScanResult& r, const OdometryState& s) {
+      // --save-map / --load-map: site_map_session.hpp.
+      const Eigen::Isometry3d T_body_lidar0 = odom.T_body_imu() * rc.lio.T_imu_lidar;
+      std::optional<SiteMapRecorder> site_out;
+      std::optional<SiteMapLocalizer> site_in;
+      if (!o->save_map.empty()) site_out.emplace(site_relocalizer_config(T_body_lidar0));
+      if (!o->load_map.empty()) site_in.emplace(o->load_map, vehicle.lidar, T_body_lidar0);
+      odom.set_scan_callback([&](const lio::ScanResult& r, const OdometryState& s) {
         rec.record(r, s, odom.T_world_map());  // with the levelling: trajectory_map.tum
         status.record(r, s);
+        if (site_out) site_out->on_scan(r, s, odom.last_scan_world());
+        if (site_in) site_in->on_scan(r, s, odom.last_scan_world());
       });
       // Progress by message index: the recording's index says how many IMU and LiDAR messages
       // there are (unknown for an unindexed or cut file: then only counts are shown).
@@ -125,6 +138,8 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       const io::BagReadReport report = io::read_bag(o->bag, rc.source, on_imu, on_scan);
       status.finish(last_imu_stamp);
       write_lio_outputs(o->out, odom, rec);
+      if (site_out) site_out->save(o->save_map);
+      if (site_in) write_site_outputs(o->out, *site_in, rec);
       // The same result for viewers: trajectory, tf, path and map in one MCAP file or bag.
       const std::vector<io::TumPose> poses = tum_poses(rec);
       if (!poses.empty()) {
@@ -157,6 +172,8 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
       stats["mount"] = vehicle.lidar.mount == LidarMount::kTilted ? "tilted" : "upright";
       stats["mount_detected"] = mount_check->detected;
       stats["mount_check"] = mount_check->note;
+      if (site_out) stats["site_map_keyframes"] = site_out->keyframes();
+      if (site_in) stats.update(site_in->stats());
       write_json(o->out + "/stats.json", stats);
       if (!o->json.empty()) write_json(o->json, stats);
       char detail[128];
@@ -178,6 +195,12 @@ void add_lio_command(CLI::App& app, CommandRunner& runner) {
                                                  : status.divergence().c_str(),
                      detail, status.scans_too_few_matches(), status.scans(),
                      status.longest_time_without_update_s(), o->out.c_str());
+        return kExitFailure;
+      }
+      if (site_in && !site_in->relocalized()) {
+        std::fprintf(stderr, "lio: NOT RELOCALIZED in %s after %d attempts (last: %s)\n",
+                     o->load_map.c_str(), site_in->stats()["reloc_attempts"].get<int>(),
+                     site_in->stats()["reloc_last_refusal"].get<std::string>().c_str());
         return kExitFailure;
       }
       return kExitOk;

@@ -45,6 +45,9 @@ target_include_directories(test_apps_run_status PRIVATE ${PROJECT_SOURCE_DIR}/ap
 # `earol lio` on a recording whose LiDAR goes blank: exit 1, diverged, stop_reason, outputs (~3 s).
 add_test(NAME apps_lio_lost_track COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_lost_track.sh $<TARGET_FILE:earol_app> ${PROJECT_SOURCE_DIR}/tests/io/ros2_bag_tool.py ${CMAKE_CURRENT_BINARY_DIR}/lio_lost_track)
 set_tests_properties(apps_lio_lost_track PROPERTIES LABELS apps TIMEOUT 120)
+# `earol lio --save-map` on one maze recording, `--load-map` on a second from another start (~40 s).
+add_test(NAME apps_lio_site_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lio_site_map.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_BINARY_DIR}/lio_site_map)
+set_tests_properties(apps_lio_site_map PROPERTIES LABELS apps TIMEOUT 300)
 # `earol record` with a PCD world with far outliers, sparse / far / infeasible TUM paths and --ground-z (~25 s).
 add_test(NAME apps_record_user_world COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_user_world.sh $<TARGET_FILE:earol_app> ${CMAKE_CURRENT_SOURCE_DIR}/user_world_tool.py ${CMAKE_CURRENT_BINARY_DIR}/record_user_world)
 set_tests_properties(apps_record_user_world PROPERTIES LABELS apps TIMEOUT 300 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
