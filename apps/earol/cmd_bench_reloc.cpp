@@ -138,6 +138,11 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   }
   EAROL_CHECK(db.size() >= 2, "bench reloc: the mapping run of " << o.world << " took " << db.size()
                                                                  << " keyframes");
+  // The mount's field of view (level flight), for the rendered views and the view coverage.
+  const yaw::MountVisibility visibility(lidar);
+  const lio::FieldOfView fov = [&visibility](const Eigen::Vector3d& p_rel, double yaw_rad) {
+    return visibility.is_visible(p_rel, yaw_rad);
+  };
   // Views of the map at other headings from the keyframe positions (one per 0.5 m).
   const std::size_t real_keyframes = db.size();
   double virtual_ms = 0.0;
@@ -154,19 +159,14 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
     lio::VirtualViewConfig vcfg;
     vcfg.headings = o.virtual_headings;
     vcfg.sensor_height_m = cfg.lidar_origin_body.z();
-    const yaw::MountVisibility visibility(lidar);
-    const std::vector<lio::Keyframe> views = lio::render_virtual_keyframes(
-        map.points(), positions,
-        [&](const Eigen::Vector3d& p_rel, double yaw_rad) {
-          return visibility.is_visible(p_rel, yaw_rad);
-        },
-        vcfg, cfg);
+    const std::vector<lio::Keyframe> views =
+        lio::render_virtual_keyframes(map.points(), positions, fov, vcfg, cfg);
     for (const lio::Keyframe& kf : views) db.add(kf);
     virtual_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   }
 
   // 2. Restarts.
-  const lio::Relocalizer reloc(cfg, db, map);
+  const lio::Relocalizer reloc(cfg, db, map, fov);
   std::mt19937_64 rng(0x5eed0000ULL + o.seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::normal_distribution<double> tilt(0.0, deg_to_rad(2.0));
@@ -243,6 +243,7 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
     rj["structure_inlier_ratio"] = res.structure_inlier_ratio;
     rj["structure_inliers"] = res.structure_inliers;
     rj["free_space_violation"] = res.free_space_violation;
+    rj["view_coverage"] = res.view_coverage;
     rj["candidates_tried"] = res.candidates_tried;
     rj["hypotheses_passed"] = res.hypotheses_passed;
     const double e_m = (res.T_world_body.translation() - T_true.translation()).norm();

@@ -149,16 +149,15 @@ SiteMapLocalizer::SiteMapLocalizer(const std::string& dir, const LidarParams& li
   lio::VirtualViewConfig vc;
   vc.headings = config_.virtual_headings;
   vc.sensor_height_m = reloc_config_.lidar_origin_body.z();
-  const yaw::MountVisibility visibility(lidar);
-  for (lio::Keyframe& kf : lio::render_virtual_keyframes(
-           map_.points(), positions,
-           [&](const Eigen::Vector3d&p_rel, double yaw_rad) {
-             return visibility.is_visible(p_rel, yaw_rad);
-           },
-           vc, reloc_config_)) {
+  const lio::FieldOfView fov = [visibility = yaw::MountVisibility(lidar)](
+                                   const Eigen::Vector3d& p_rel, double yaw_rad) {
+    return visibility.is_visible(p_rel, yaw_rad);
+  };
+  for (lio::Keyframe& kf :
+       lio::render_virtual_keyframes(map_.points(), positions, fov, vc, reloc_config_)) {
     db_.add(std::move(kf));
   }
-  relocalizer_ = std::make_unique<lio::Relocalizer>(reloc_config_, db_, map_);
+  relocalizer_ = std::make_unique<lio::Relocalizer>(reloc_config_, db_, map_, fov);
 }
 
 void SiteMapLocalizer::on_scan(const lio::ScanResult& r, const OdometryState& s,

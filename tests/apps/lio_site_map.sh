@@ -14,7 +14,7 @@ rm -rf "$out" && mkdir -p "$out" || fail "cannot create $out"
 "$earol" record --world maze --seed 1 --duration-s 45 --out "$out/m1.bag" >/dev/null 2>&1 ||
   fail "record 1"
 # The second flight: the first one's poses from 18 s to 40 s, every 0.1 s, flown where they are
-# (it takes off below its first pose, 9 m from the first flight's start, turned).
+# (it takes off below its first pose, 11 m from the first flight's start).
 /usr/bin/python3 - "$out/m1.gt.tum" "$out/path2.tum" <<'PY' || fail "path 2"
 import sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]

@@ -13,6 +13,8 @@ foreach(extra IN ITEMS registration odometry place_descriptor relocalizer virtua
   endif()
 endforeach()
 # The rendered views take the mount's field of view from earol::yaw (MountVisibility).
-if(TARGET test_lio_virtual_views AND TARGET earol::yaw)
-  target_link_libraries(test_lio_virtual_views PRIVATE earol::yaw)
-endif()
+foreach(t IN ITEMS virtual_views relocalizer)
+  if(TARGET test_lio_${t} AND TARGET earol::yaw)
+    target_link_libraries(test_lio_${t} PRIVATE earol::yaw)
+  endif()
+endforeach()

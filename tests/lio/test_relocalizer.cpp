@@ -19,6 +19,7 @@
 #include "earol/sim/flight_path.hpp"
 #include "earol/sim/mid360.hpp"
 #include "earol/sim/world.hpp"
+#include "earol/yaw/visibility.hpp"
 #endif
 
 namespace earol::lio {
@@ -147,6 +148,21 @@ TEST(Relocalizer, FindsARestartWithUnknownYawAndRefusesAnotherSite) {
       Relocalizer(full, outdoor.db, outdoor.map).relocalize(query, g_body);
   ASSERT_TRUE(r_full.accepted()) << "rejected: " << to_string(r_full.reason);
   EXPECT_LT((r_full.T_world_body.translation() - r.T_world_body.translation()).norm(), 1e-6);
+
+  // With the mount's field of view the relocalizer also checks that the map's structure in
+  // view at the pose was seen: at the right pose most of it was.
+  LidarParams lidar;
+  lidar.mount = LidarMount::kTilted;
+  const yaw::MountVisibility visibility(lidar);
+  const Relocalizer with_fov(cfg, outdoor.db, outdoor.map, [&](const Vec3& p, double yaw) {
+    return visibility.is_visible(p, yaw);
+  });
+  const RelocalizationResult r_fov = with_fov.relocalize(query, g_body);
+  ASSERT_TRUE(r_fov.accepted()) << "rejected: " << to_string(r_fov.reason) << ", view coverage "
+                                << r_fov.view_coverage;
+  EXPECT_GE(r_fov.view_coverage, cfg.min_view_coverage);
+  EXPECT_LE(r_fov.view_coverage, 1.0);
+  EXPECT_EQ(r.view_coverage, -1.0);  // not computed without a field of view
 
   // A cloud of the maze is no place of the outdoor map: verification must refuse it.
   const sim::World maze = sim::World::builtin("maze", false);

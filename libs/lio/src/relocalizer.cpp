@@ -10,8 +10,10 @@
 #include "earol/core/so3.hpp"
 #include "earol/lio/ieskf.hpp"
 #include "earol/lio/registration.hpp"
+#include "earol/lio/virtual_views.hpp"
 #include "earol/mapping/plane_fit.hpp"
 #include "earol/mapping/voxel_filter.hpp"
+#include "earol/mapping/voxel_key.hpp"
 
 namespace earol::lio {
 
@@ -158,9 +160,8 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
   for (const std::uint8_t s : structure) total_structure += s;
   const double needed_inliers =
       std::max(static_cast<double>(c.min_inliers), c.min_inlier_ratio * points_body.size());
-  const double needed_structure =
-      std::max(static_cast<double>(c.min_structure_inliers),
-               c.min_structure_inlier_ratio * total_structure);
+  const double needed_structure = std::max(static_cast<double>(c.min_structure_inliers),
+                                           c.min_structure_inlier_ratio * total_structure);
   int iteration = 0;
   bool abandoned = false;
   const IeskfResult r = iterated_update(
@@ -259,6 +260,55 @@ Verification register_and_verify(const std::vector<Vec3>& points_body,
   return v;
 }
 
+// View coverage: of the map's structure that the sensor would see at `T_world_body` (the map
+// points within view_coverage_range_m rendered with occlusion through `fov`, on a local map
+// plane that is not horizontal, up to view_coverage_points of them), the fraction with a
+// query point within view_coverage_radius_m. The other checks ask whether the query's points
+// lie on the map; this asks whether what the map holds there was seen: in a look-alike place
+// the map has walls where the query has none.
+double view_coverage(const Eigen::Isometry3d& T_world_body, const mapping::VoxelHashMap& map,
+                     const mapping::VoxelHashMap& query_map_body, const FieldOfView& fov,
+                     const RelocalizerConfig& c) {
+  const Vec3 p = T_world_body.translation();
+  const double voxel = map.config().voxel_size_m;
+  const double inv = 1.0 / voxel;
+  const double R = c.view_coverage_range_m;
+  const mapping::VoxelKey lo = mapping::voxel_key(p - Vec3(R, R, 4.0), inv);
+  const mapping::VoxelKey hi = mapping::voxel_key(p + Vec3(R, R, 4.0), inv);
+  std::vector<Vec3> near;
+  for (int x = lo.x; x <= hi.x; ++x)
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int z = lo.z; z <= hi.z; ++z) map.voxel_points(mapping::VoxelKey{x, y, z}, near);
+  VirtualViewConfig vc;
+  vc.max_range_m = R;
+  vc.point_spacing_m = 0.1;
+  const Vec3 sensor = T_world_body * c.lidar_origin_body;
+  const std::vector<Vec3> seen = render_visible_points(near, sensor, vc);
+  const Mat3& R_wb = T_world_body.linear();
+  const double yaw = std::atan2(R_wb(1, 0), R_wb(0, 0));
+  std::vector<Vec3> predicted;
+  for (const Vec3& q : seen) {
+    if ((q - sensor).norm() >= c.min_range_m && fov(q - p, yaw)) predicted.push_back(q);
+  }
+  mapping::NeighborBuffer nb;
+  mapping::PlaneFitConfig pc;
+  pc.max_point_distance_m = 2.0 * c.plane_thickness_m;
+  const double stride =
+      std::max(1.0, static_cast<double>(predicted.size()) / (4.0 * c.view_coverage_points));
+  int checked = 0, covered = 0;
+  const Eigen::Isometry3d T_body_world = T_world_body.inverse();
+  for (double k = 0.0;
+       k < static_cast<double>(predicted.size()) && checked < c.view_coverage_points; k += stride) {
+    const Vec3& q = predicted[static_cast<std::size_t>(k)];
+    if (map.knn(q, 6, 0.5, nb) < 5) continue;
+    const mapping::PlaneFit pl = mapping::fit_plane(nb, pc);
+    if (!pl.valid || std::abs(pl.normal.z()) > c.horizontal_normal_cos) continue;
+    ++checked;
+    covered += query_map_body.knn(T_body_world * q, 1, c.view_coverage_radius_m, nb) > 0;
+  }
+  return checked > 0 ? static_cast<double>(covered) / checked : 1.0;
+}
+
 }  // namespace
 
 void RelocalizerConfig::validate() const {
@@ -327,6 +377,8 @@ void RelocalizerConfig::validate() const {
   EAROL_CHECK(
       min_structure_inlier_ratio >= 0.0 && min_structure_inlier_ratio <= 1.0,
       "reloc.min_structure_inlier_ratio must be in [0, 1], got " << min_structure_inlier_ratio);
+  EAROL_CHECK(descriptor_agreement_rank >= 1,
+              "reloc.descriptor_agreement_rank must be >= 1, got " << descriptor_agreement_rank);
   EAROL_CHECK(std::isfinite(descriptor_agreement_m) && descriptor_agreement_m >= 0.0,
               "reloc.descriptor_agreement_m must be >= 0, got " << descriptor_agreement_m);
   EAROL_CHECK(min_structure_inliers >= 0,
@@ -339,6 +391,14 @@ void RelocalizerConfig::validate() const {
               "reloc.free_space_radius_m must be positive, got " << free_space_radius_m);
   EAROL_CHECK(std::isfinite(free_space_end_margin_m) && free_space_end_margin_m >= 0.0,
               "reloc.free_space_end_margin_m must be >= 0, got " << free_space_end_margin_m);
+  EAROL_CHECK(min_view_coverage >= 0.0 && min_view_coverage <= 1.0,
+              "reloc.min_view_coverage must be in [0, 1], got " << min_view_coverage);
+  EAROL_CHECK(std::isfinite(view_coverage_range_m) && view_coverage_range_m > 0.0,
+              "reloc.view_coverage_range_m must be positive, got " << view_coverage_range_m);
+  EAROL_CHECK(std::isfinite(view_coverage_radius_m) && view_coverage_radius_m > 0.0,
+              "reloc.view_coverage_radius_m must be positive, got " << view_coverage_radius_m);
+  EAROL_CHECK(view_coverage_points >= 1,
+              "reloc.view_coverage_points must be >= 1, got " << view_coverage_points);
   EAROL_CHECK(max_free_space_violation >= 0.0 && max_free_space_violation <= 1.0,
               "reloc.max_free_space_violation must be in [0, 1], got " << max_free_space_violation);
   EAROL_CHECK(abandon_after_iterations >= 0,
@@ -370,6 +430,8 @@ const char* to_string(RelocalizationResult::Reason reason) {
       return "large_correction";
     case R::kFreeSpaceViolated:
       return "free_space_violated";
+    case R::kViewNotCovered:
+      return "view_not_covered";
     case R::kAmbiguous:
       return "ambiguous";
     case R::kDisagreesWithDescriptors:
@@ -444,8 +506,8 @@ Keyframe make_keyframe(const std::vector<Vec3>& points_body, const Eigen::Isomet
 }
 
 Relocalizer::Relocalizer(const RelocalizerConfig& config, const KeyframeDatabase& keyframes,
-                         const mapping::VoxelHashMap& map)
-    : config_(config), keyframes_(&keyframes), map_(&map) {
+                         const mapping::VoxelHashMap& map, FieldOfView fov)
+    : config_(config), keyframes_(&keyframes), map_(&map), fov_(std::move(fov)) {
   config_.validate();
 }
 
@@ -468,20 +530,11 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
     if (p.allFinite() && p.norm() >= c.min_range_m) scene_body.push_back(p);
   }
 
-  // Registration points (body frame): voxel-downsampled, then a uniform stride to the cap.
+  // Registration points (body frame): voxel-downsampled.
   std::vector<Vec3> reg_body = mapping::voxel_downsample(scene_body, c.scan_voxel_m);
   if (static_cast<int>(reg_body.size()) < c.min_inliers) {
     result.status = Status::kTooFewPoints;
     return result;
-  }
-  if (static_cast<int>(reg_body.size()) > c.max_registration_points) {
-    std::vector<Vec3> kept;
-    kept.reserve(static_cast<std::size_t>(c.max_registration_points));
-    const double stride = static_cast<double>(reg_body.size()) / c.max_registration_points;
-    for (int i = 0; i < c.max_registration_points; ++i) {
-      kept.push_back(reg_body[static_cast<std::size_t>(i * stride)]);
-    }
-    reg_body.swap(kept);
   }
   // Which registration points are structure: on a local plane of the query (from its
   // neighbours in the query) that is not horizontal. Points without a plane (sparse far
@@ -489,13 +542,14 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
   // ground, which matches anywhere.
   std::vector<std::uint8_t> structure(reg_body.size(), 0);
   std::vector<Vec3> normals_body(reg_body.size(), Vec3::Zero());
+  // Every registration point before the cap (body frame), also for the view coverage.
+  mapping::VoxelMapConfig qc;
+  qc.voxel_size_m = 1.0;
+  qc.max_points_per_voxel = 64;
+  qc.min_point_spacing_m = 0.0;
+  mapping::VoxelHashMap query_map(qc);
+  query_map.insert(reg_body);
   {
-    mapping::VoxelMapConfig qc;
-    qc.voxel_size_m = 1.0;
-    qc.max_points_per_voxel = 64;
-    qc.min_point_spacing_m = 0.0;
-    mapping::VoxelHashMap query_map(qc);
-    query_map.insert(reg_body);
     mapping::NeighborBuffer nb;
     mapping::PlaneFitConfig pc;
     pc.max_point_distance_m = 2.0 * c.plane_thickness_m;
@@ -506,6 +560,40 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
       normals_body[i] = pl.normal;
       structure[i] = std::abs((R_level_body * pl.normal).z()) <= c.horizontal_normal_cos;
     }
+  }
+  // To the cap: with `structure_first`, every structure point up to half the cap (strided
+  // beyond), the rest strided from the others; otherwise one uniform stride over all.
+  if (static_cast<int>(reg_body.size()) > c.max_registration_points) {
+    std::vector<std::size_t> picked;
+    const auto stride_into = [&picked](const std::vector<std::size_t>& from, std::size_t n) {
+      const double stride = static_cast<double>(from.size()) / std::max<std::size_t>(n, 1);
+      for (std::size_t k = 0; k < n && k < from.size(); ++k) {
+        picked.push_back(from[static_cast<std::size_t>(k * stride)]);
+      }
+    };
+    const auto cap = static_cast<std::size_t>(c.max_registration_points);
+    if (c.structure_first) {
+      std::vector<std::size_t> on, off;
+      for (std::size_t i = 0; i < reg_body.size(); ++i) (structure[i] ? on : off).push_back(i);
+      const std::size_t n_on = std::min(on.size(), cap / 2);
+      stride_into(on, n_on);
+      stride_into(off, cap - n_on);
+    } else {
+      std::vector<std::size_t> all(reg_body.size());
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+      stride_into(all, cap);
+    }
+    std::sort(picked.begin(), picked.end());
+    std::vector<Vec3> kept_points, kept_normals;
+    std::vector<std::uint8_t> kept_structure;
+    for (const std::size_t i : picked) {
+      kept_points.push_back(reg_body[i]);
+      kept_normals.push_back(normals_body[i]);
+      kept_structure.push_back(structure[i]);
+    }
+    reg_body.swap(kept_points);
+    normals_body.swap(kept_normals);
+    structure.swap(kept_structure);
   }
   // Scoring points (levelled): structure points, strided to the cap (all points when the
   // query has too little structure to score with).
@@ -615,8 +703,8 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
         s.h.score < starts.front().h.score - c.register_score_margin) {
       break;
     }
-    const Verification v = register_and_verify(reg_body, structure, rays_body, ray_normals_body,
-                                               R_level_body, g_unit_body, s.h, *map_, c);
+    Verification v = register_and_verify(reg_body, structure, rays_body, ray_normals_body,
+                                         R_level_body, g_unit_body, s.h, *map_, c);
     ++result.candidates_tried;
     if (v.reason == Reason::kNone) {
       passed.push_back({s.keyframe, v});
@@ -665,19 +753,30 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
     }
   }
   if (c.descriptor_agreement_m > 0.0) {
-    // The verified pose must lie near the first choice of one of the descriptors: a pose
-    // that only a lower-ranked candidate leads to, far from both first choices, is more
+    // The verified pose must lie near the first choices of one of the descriptors: a pose
+    // that only a lower-ranked candidate leads to, far from the first choices, is more
     // often a look-alike place than the right one.
     bool agrees = false;
     for (const auto* list : {&result.scan_context_candidates, &result.sh_candidates}) {
-      if (list->empty()) continue;
-      const Keyframe& top = (*keyframes_)[static_cast<std::size_t>(list->front().index)];
-      agrees =
-          agrees || (top.T_world_body.translation() - best.v.T_world_body.translation()).norm() <=
-                        c.descriptor_agreement_m;
+      for (std::size_t k = 0;
+           k < list->size() && k < static_cast<std::size_t>(c.descriptor_agreement_rank); ++k) {
+        const Keyframe& top = (*keyframes_)[static_cast<std::size_t>((*list)[k].index)];
+        agrees =
+            agrees || (top.T_world_body.translation() - best.v.T_world_body.translation()).norm() <=
+                          c.descriptor_agreement_m;
+      }
     }
     if (!agrees) {
       result.reason = Reason::kDisagreesWithDescriptors;
+      return result;
+    }
+  }
+  // View coverage of the unique best pose (after uniqueness: a look-alike that passes the
+  // geometric checks still makes the query ambiguous, whatever its coverage).
+  if (fov_) {
+    result.view_coverage = view_coverage(best.v.T_world_body, *map_, query_map, fov_, c);
+    if (result.view_coverage < c.min_view_coverage) {
+      result.reason = Reason::kViewNotCovered;
       return result;
     }
   }

@@ -7,7 +7,8 @@
 /// Pipeline of `Relocalizer::relocalize(points_body, gravity_body)`:
 ///  1. level the query with the gravity estimate (a fresh filter's rest initialisation gives
 ///     it; the yaw stays unknown); downsample it for registration and find its structure
-///     points: those on a local plane (in the query) that is not horizontal;
+///     points: those on a local plane (in the query) that is not horizontal; cap the
+///     registration points, structure first (`structure_first`);
 ///  2. descriptors: spherical-harmonic energies (rotation-invariant) and Scan Context;
 ///  3. candidates: the `sh_candidates` nearest keyframes by the spherical-harmonic distance
 ///     and the `scan_context_candidates` nearest by Scan Context, interleaved by rank,
@@ -42,11 +43,15 @@
 ///     unique: every other passing pose farther than `distinct_m` or `distinct_deg` has a
 ///     structure inlier ratio lower by at least `ambiguity_margin`; otherwise the query is
 ///     refused as ambiguous (a symmetric place is refused rather than guessed); and it must
-///     agree with place recognition: lie within `descriptor_agreement_m` of the first-ranked
-///     keyframe of either descriptor.
+///     agree with place recognition: lie within `descriptor_agreement_m` of one of the
+///     `descriptor_agreement_rank` first-ranked keyframes of either descriptor; and, when the
+///     relocalizer has the sensor's field of view, its view coverage must be at least
+///     `min_view_coverage`: of the map's non-horizontal points in view at the pose, the
+///     fraction with a query point near them.
 /// `earol bench reloc` measures the false accepts of this rule (accepted but wrong).
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <vector>
 
 #include "earol/lio/keyframe_db.hpp"
@@ -55,6 +60,11 @@
 #include "earol/mapping/voxel_map.hpp"
 
 namespace earol::lio {
+
+/// Is the point at `p_rel_world` (world-frame offset from the body origin) seen by a level
+/// vehicle at yaw `yaw_rad`? E.g. yaw::MountVisibility::is_visible (the mount model lives in
+/// earol::yaw; earol::lio does not depend on it).
+using FieldOfView = std::function<bool(const Vec3& p_rel_world, double yaw_rad)>;
 
 /// Parameters of relocalization.
 struct RelocalizerConfig {
@@ -74,8 +84,12 @@ struct RelocalizerConfig {
   /// ground looks the same at every place and would dominate the energies).
   bool sh_without_ground = true;
   double scan_voxel_m = 0.25;          ///< downsampling of the query for registration [m]
-  int max_registration_points = 1000;  ///< at most this many registration points (uniform stride)
-  int max_score_points = 100;          ///< points scored per coarse hypothesis
+  int max_registration_points = 1000;  ///< at most this many registration points
+  /// Capping the registration points keeps every structure point (up to half the cap) and
+  /// strides the others (ground), instead of one stride over all: outdoors a restart's cloud
+  /// is mostly ground, and its few structure points are what constrain the horizontal pose.
+  bool structure_first = true;
+  int max_score_points = 100;  ///< points scored per coarse hypothesis
   /// A query point whose local plane (in the query) has |n_z| above this lies on a
   /// horizontal surface; the others are the structure that scoring and uniqueness use.
   double horizontal_normal_cos = 0.9;
@@ -92,7 +106,7 @@ struct RelocalizerConfig {
   int max_registrations = 6;            ///< candidates registered, best coarse score first
   double register_score_margin = 0.25;  ///< only those within this score of the best
 
-  int max_iterations = 20;        ///< registration iterations
+  int max_iterations = 20;  ///< registration iterations
   /// From this iteration on, a registration with fewer than `abandon_inlier_fraction` of the
   /// inliers (all, or on structure) that the acceptance rule needs is stopped and refused
   /// as too few inliers (0 = never).
@@ -127,9 +141,20 @@ struct RelocalizerConfig {
   double ambiguity_margin = 0.08;
   double distinct_m = 1.0;     ///< [m]
   double distinct_deg = 10.0;  ///< [deg]
-  /// Agreement: the accepted pose lies within this of the first-ranked keyframe of Scan
-  /// Context or of the spherical harmonics (0 = off) [m].
+  /// View coverage (with a field of view given to the Relocalizer): of the map's non-horizontal
+  /// points the sensor would see at the pose (occlusion applied), within
+  /// view_coverage_range_m, the fraction with a query point within view_coverage_radius_m
+  /// must be at least min_view_coverage (0 = computed, not checked).
+  double min_view_coverage = 0.7;
+  double view_coverage_range_m = 12.0;  ///< [m]
+  double view_coverage_radius_m = 0.3;  ///< [m]
+  int view_coverage_points = 300;       ///< map points checked at most
+  /// Agreement: the accepted pose lies within this of one of the `descriptor_agreement_rank`
+  /// first-ranked keyframes of Scan Context or of the spherical harmonics (0 = off) [m].
   double descriptor_agreement_m = 2.0;
+  /// With the rendered views a place has several entries at several headings, and the first
+  /// one is less often the nearest: 3 first-ranked of each list.
+  int descriptor_agreement_rank = 3;
 
   /// Throws earol::Error naming the offending field.
   void validate() const;
@@ -153,6 +178,7 @@ struct RelocalizationResult {
     kInconsistentTilt,
     kLargeCorrection,
     kFreeSpaceViolated,
+    kViewNotCovered,
     kAmbiguous,
     kDisagreesWithDescriptors,
   };
@@ -167,6 +193,7 @@ struct RelocalizationResult {
   double structure_inlier_ratio = 0.0;  ///< inliers among the structure points
   int structure_inliers = 0;
   double free_space_violation = 0.0;  ///< fraction of rays crossing mapped surfaces
+  double view_coverage = -1.0;  ///< map structure in view that the query saw (-1: not computed)
   double mean_abs_residual_m = 0.0;
   double constraint = 0.0;  ///< smallest eigenvalue of Σ w n nᵀ / Σ w
   int iterations = 0;
@@ -196,8 +223,9 @@ class Relocalizer {
  public:
   /// Non-owning: `keyframes` and `map` (world frame, e.g. every keyframe's cloud) must outlive
   /// the relocalizer and not change while it is used. Throws on an invalid config.
+  /// `fov` (optional): the sensor's field of view, for the view-coverage check.
   Relocalizer(const RelocalizerConfig& config, const KeyframeDatabase& keyframes,
-              const mapping::VoxelHashMap& map);
+              const mapping::VoxelHashMap& map, FieldOfView fov = {});
 
   /// The pose of a query cloud `points_body` (body frame, origin at the body) given the
   /// gravity direction in the body frame (any length > 0). Non-finite points are skipped.
@@ -210,6 +238,7 @@ class Relocalizer {
   RelocalizerConfig config_;
   const KeyframeDatabase* keyframes_;
   const mapping::VoxelHashMap* map_;
+  FieldOfView fov_;
 };
 
 }  // namespace earol::lio

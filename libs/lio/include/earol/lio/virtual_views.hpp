@@ -25,10 +25,6 @@
 
 namespace earol::lio {
 
-/// Is the point at `p_rel_world` (world-frame offset from the body origin) seen by a level
-/// vehicle at yaw `yaw_rad`? E.g. yaw::MountVisibility::is_visible.
-using FieldOfView = std::function<bool(const Vec3& p_rel_world, double yaw_rad)>;
-
 /// Parameters of the rendered views.
 struct VirtualViewConfig {
   int headings = 8;                 ///< evenly spaced headings per position (0 = none)
