@@ -4,7 +4,9 @@
 //      taken every `--keyframe-m` metres or `--keyframe-deg` degrees of yaw, its cloud being
 //      `--frames` MID360 frames rendered at the keyframe pose (the ground-truth poses make
 //      deskewing exact, so the frames are rendered at rest), and every keyframe cloud goes
-//      into one voxel map in the world frame;
+//      into one voxel map in the world frame; views of that map are rendered at
+//      `--virtual-headings` headings from every keyframe position (lio::render_virtual_keyframes
+//      through yaw::MountVisibility) and join the database;
 //   2. `--restarts` restarts from random poses inside the mapped area: a point of the path's
 //      flight phase, moved by up to `--offset-m` horizontally and ±0.2 m vertically (kept
 //      0.4 m clear of every surface), any yaw, roll and pitch of a hovering vehicle
