@@ -693,6 +693,8 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
   struct Passed {
     int keyframe;
     Verification v;
+    double coverage = 0.0;
+    double score = 0.0;
   };
   std::vector<Passed> passed;
   Verification best_rejected;
@@ -734,9 +736,15 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
     result.T_world_body = best_rejected.T_world_body;
     return result;
   }
-  std::stable_sort(passed.begin(), passed.end(), [](const Passed& a, const Passed& b) {
-    return a.v.structure_inlier_ratio > b.v.structure_inlier_ratio;
-  });
+  // The score that ranks passing poses and decides uniqueness: the structure inlier ratio,
+  // plus the view coverage with `rank_by_view_coverage` (both in [0, 1]).
+  const bool with_coverage = fov_ && c.rank_by_view_coverage;
+  for (Passed& p : passed) {
+    p.coverage = with_coverage ? view_coverage(p.v.T_world_body, *map_, query_map, fov_, c) : 0.0;
+    p.score = p.v.structure_inlier_ratio + p.coverage;
+  }
+  std::stable_sort(passed.begin(), passed.end(),
+                   [](const Passed& a, const Passed& b) { return a.score > b.score; });
   const Passed& best = passed.front();
   report(best.v, best.keyframe);
   result.T_world_body = best.v.T_world_body;
@@ -746,8 +754,7 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
         (T.translation() - best.v.T_world_body.translation()).norm() > c.distinct_m ||
         so3::log(T.linear().transpose() * best.v.T_world_body.linear()).norm() >
             deg_to_rad(c.distinct_deg);
-    if (distinct &&
-        best.v.structure_inlier_ratio - passed[i].v.structure_inlier_ratio < c.ambiguity_margin) {
+    if (distinct && best.score - passed[i].score < c.ambiguity_margin) {
       result.reason = Reason::kAmbiguous;
       return result;
     }
@@ -774,7 +781,9 @@ RelocalizationResult Relocalizer::relocalize(const std::vector<Vec3>& points_bod
   // View coverage of the unique best pose (after uniqueness: a look-alike that passes the
   // geometric checks still makes the query ambiguous, whatever its coverage).
   if (fov_) {
-    result.view_coverage = view_coverage(best.v.T_world_body, *map_, query_map, fov_, c);
+    result.view_coverage = with_coverage
+                               ? best.coverage
+                               : view_coverage(best.v.T_world_body, *map_, query_map, fov_, c);
     if (result.view_coverage < c.min_view_coverage) {
       result.reason = Reason::kViewNotCovered;
       return result;

@@ -39,9 +39,10 @@
 ///         `max_correction_m` and `max_correction_deg`;
 ///       - free space: at most `max_free_space_violation` of the rays from the LiDAR to the
 ///         structure points cross a mapped surface before their end;
-///     and the best passing pose (highest structure inlier ratio) is accepted when it is
+///     and the best passing pose (highest structure inlier ratio; with
+///     `rank_by_view_coverage`, highest ratio + view coverage) is accepted when it is
 ///     unique: every other passing pose farther than `distinct_m` or `distinct_deg` has a
-///     structure inlier ratio lower by at least `ambiguity_margin`; otherwise the query is
+///     score lower by at least `ambiguity_margin`; otherwise the query is
 ///     refused as ambiguous (a symmetric place is refused rather than guessed); and it must
 ///     agree with place recognition: lie within `descriptor_agreement_m` of one of the
 ///     `descriptor_agreement_rank` first-ranked keyframes of either descriptor; and, when the
@@ -149,6 +150,10 @@ struct RelocalizerConfig {
   double view_coverage_range_m = 12.0;  ///< [m]
   double view_coverage_radius_m = 0.3;  ///< [m]
   int view_coverage_points = 300;       ///< map points checked at most
+  /// Rank passing poses, and decide their uniqueness, by structure inlier ratio + view
+  /// coverage instead of the ratio alone (with a field of view). Off: in the maze (seeds 1-4)
+  /// it accepted more restarts, wrong ones among them (8 of 200 false accepts against 5).
+  bool rank_by_view_coverage = false;
   /// Agreement: the accepted pose lies within this of one of the `descriptor_agreement_rank`
   /// first-ranked keyframes of Scan Context or of the spherical harmonics (0 = off) [m].
   double descriptor_agreement_m = 2.0;
