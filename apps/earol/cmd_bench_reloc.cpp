@@ -4,7 +4,9 @@
 //      taken every `--keyframe-m` metres or `--keyframe-deg` degrees of yaw, its cloud being
 //      `--frames` MID360 frames rendered at the keyframe pose (the ground-truth poses make
 //      deskewing exact, so the frames are rendered at rest), and every keyframe cloud goes
-//      into one voxel map in the world frame;
+//      into one voxel map in the world frame; views of that map are rendered at
+//      `--virtual-headings` headings from every keyframe position (lio::render_virtual_keyframes
+//      through yaw::MountVisibility) and join the database;
 //   2. `--restarts` restarts from random poses inside the mapped area: a point of the path's
 //      flight phase, moved by up to `--offset-m` horizontally and ±0.2 m vertically (kept
 //      0.4 m clear of every surface), any yaw, roll and pitch of a hovering vehicle
@@ -33,10 +35,12 @@
 #include "earol/core/so3.hpp"
 #include "earol/lio/keyframe_db.hpp"
 #include "earol/lio/relocalizer.hpp"
+#include "earol/lio/virtual_views.hpp"
 #include "earol/mapping/voxel_map.hpp"
 #include "earol/sim/flight_path.hpp"
 #include "earol/sim/mid360.hpp"
 #include "earol/sim/world.hpp"
+#include "earol/yaw/visibility.hpp"
 
 namespace earol::app {
 namespace {
@@ -51,6 +55,7 @@ struct RelocOptions {
   double keyframe_m = 1.0;
   double keyframe_deg = 15.0;
   double offset_m = 0.5;
+  int virtual_headings = lio::VirtualViewConfig{}.headings;
   std::string json_path;
 };
 
@@ -135,9 +140,35 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   }
   EAROL_CHECK(db.size() >= 2, "bench reloc: the mapping run of " << o.world << " took " << db.size()
                                                                  << " keyframes");
+  // The mount's field of view (level flight), for the rendered views and the view coverage.
+  const yaw::MountVisibility visibility(lidar);
+  const lio::FieldOfView fov = [&visibility](const Eigen::Vector3d& p_rel, double yaw_rad) {
+    return visibility.is_visible(p_rel, yaw_rad);
+  };
+  // Views of the map at other headings from the keyframe positions (one per 0.5 m).
+  const std::size_t real_keyframes = db.size();
+  double virtual_ms = 0.0;
+  {
+    const auto t0 = Clock::now();
+    std::vector<Eigen::Vector3d> positions;
+    for (const lio::Keyframe& kf : db.keyframes()) {
+      const Eigen::Vector3d p = kf.T_world_body.translation();
+      if (std::none_of(positions.begin(), positions.end(),
+                       [&](const Eigen::Vector3d& q) { return (q - p).norm() < 0.5; })) {
+        positions.push_back(p);
+      }
+    }
+    lio::VirtualViewConfig vcfg;
+    vcfg.headings = o.virtual_headings;
+    vcfg.sensor_height_m = cfg.lidar_origin_body.z();
+    const std::vector<lio::Keyframe> views =
+        lio::render_virtual_keyframes(map.points(), positions, fov, vcfg, cfg);
+    for (const lio::Keyframe& kf : views) db.add(kf);
+    virtual_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
 
   // 2. Restarts.
-  const lio::Relocalizer reloc(cfg, db, map);
+  const lio::Relocalizer reloc(cfg, db, map, fov);
   std::mt19937_64 rng(0x5eed0000ULL + o.seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::normal_distribution<double> tilt(0.0, deg_to_rad(2.0));
@@ -214,6 +245,7 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
     rj["structure_inlier_ratio"] = res.structure_inlier_ratio;
     rj["structure_inliers"] = res.structure_inliers;
     rj["free_space_violation"] = res.free_space_violation;
+    rj["view_coverage"] = res.view_coverage;
     rj["candidates_tried"] = res.candidates_tried;
     rj["hypotheses_passed"] = res.hypotheses_passed;
     const double e_m = (res.T_world_body.translation() - T_true.translation()).norm();
@@ -251,7 +283,9 @@ nlohmann::json run_reloc(const RelocOptions& o, Progress& progress) {
   j["world"] = o.world;
   j["seed"] = o.seed;
   j["restarts"] = o.restarts;
-  j["keyframes"] = db.size();
+  j["keyframes"] = real_keyframes;
+  j["virtual_keyframes"] = db.size() - real_keyframes;
+  j["virtual_keyframes_ms"] = virtual_ms;
   j["map_points"] = map.num_points();
   j["frames_per_cloud"] = o.frames;
   j["reloc_success_pct"] = 100.0 * success / n;
@@ -302,6 +336,9 @@ void add_bench_reloc_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--offset-m", o->offset_m,
                   "largest horizontal offset of a restart from the path [m]")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--virtual-headings", o->virtual_headings,
+                  "views of the map rendered per keyframe position (0 = none)")
+      ->check(CLI::Range(0, 360));
   cmd->add_option("--json", o->json_path, "write the results to this JSON file")->required();
   cmd->callback([&runner, o] {
     runner.run = [o] {

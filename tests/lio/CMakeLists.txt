@@ -1,7 +1,7 @@
 # One executable per test_*.cpp, ctest label `lio`. Tests that need files (real data, the
 # simulator) link earol::io / earol::sim where those exist.
 earol_add_tests_from_glob(lio LIBS earol::lio)
-foreach(extra IN ITEMS registration odometry place_descriptor relocalizer)
+foreach(extra IN ITEMS registration odometry place_descriptor relocalizer virtual_views)
   if(TARGET test_lio_${extra})
     foreach(m IN ITEMS io sim)
       if(TARGET earol::${m})
@@ -10,5 +10,11 @@ foreach(extra IN ITEMS registration odometry place_descriptor relocalizer)
         target_compile_definitions(test_lio_${extra} PRIVATE EAROL_TEST_HAVE_${M}=1)
       endif()
     endforeach()
+  endif()
+endforeach()
+# The rendered views take the mount's field of view from earol::yaw (MountVisibility).
+foreach(t IN ITEMS virtual_views relocalizer)
+  if(TARGET test_lio_${t} AND TARGET earol::yaw)
+    target_link_libraries(test_lio_${t} PRIVATE earol::yaw)
   endif()
 endforeach()
