@@ -153,14 +153,14 @@ void write_ring_detections(const std::string& path, const FlightLog& log) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw Error("cannot write '" + path + "'");
   std::fprintf(f, "t_s,x,y,z,inliers,range_m,true_detection,cluster_points,arc_coverage,hole_points,shell_points,"
-                  "hole_free_returns,hole_blocked_returns,see_through_bins,max_arc_gap_deg,aspect_deg,rms_m\n");
+                  "hole_free_returns,hole_blocked_returns,see_through_bins,max_arc_gap_deg,aspect_deg,rms_m,gated,plane_points\n");
   for (const FlightLog::RingDetectionLog& d : log.ring_detections) {
     const tracking::RingDetection& r = d.detection;
-    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%d,%.3f,%d,%d,%.3f,%d,%d,%d,%d,%d,%.0f,%.1f,%.4f\n", d.t_s,
+    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%d,%.3f,%d,%d,%.3f,%d,%d,%d,%d,%d,%.0f,%.1f,%.4f,%d,%d\n", d.t_s,
                  r.center_world.x(), r.center_world.y(), r.center_world.z(), r.inliers, r.range_m,
                  d.true_detection ? 1 : 0, r.cluster_points, r.arc_coverage, r.hole_points, r.shell_points,
                  r.hole_free_returns, r.hole_blocked_returns, r.see_through_bins, r.max_arc_gap_deg,
-                 r.aspect_rad * 180.0 / M_PI, r.rms_m);
+                 r.aspect_rad * 180.0 / M_PI, r.rms_m, r.gated ? 1 : 0, r.plane_points);
   }
   std::fclose(f);
 }

@@ -883,8 +883,10 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
         if (cfg.mission == "track") {
           ScopedTimer timer(summary.timing["tracking"]);
           // The whole frame: the tracker's gate only associates (a window around the current
-          // track would keep the true ring out once a phantom is locked).
-          const tracking::RingDetectionResult det = ring_detector.detect(scan_world, origin_world, std::nullopt, &hole_map);
+          // track would keep the true ring out once a phantom is locked); inside the confirmed
+          // tracks' gates the detector accepts a ring on less evidence (track-before-detect).
+          const tracking::RingDetectionResult det = ring_detector.detect(
+              scan_world, origin_world, std::nullopt, &hole_map, ring_tracker.detection_priors(t));
           // The detector's model of which places it can see now: a track outside the sensor's
           // field of view or beyond the usable range is neither confirmed nor refuted by a miss.
           const Eigen::Isometry3d T_world_body_now = use_lio ? odometry_in_world().T_world_body : T_world_body_true;

@@ -285,6 +285,101 @@ TEST(RingDetector, RaysThroughTheHoleOverruleTheMapsMemory) {
   EXPECT_THROW(bad.validate(), earol::Error);
 }
 
+// Track-before-detect: one arc of an upright ring's band (90°, 8 returns: what a ring seen
+// nearly edge-on or far away gives) is not a ring on its own evidence, and is one inside the
+// gate of a track that predicts it there; a prior elsewhere changes nothing, and the tests that
+// tell a ring from a surface still apply inside the gate (the map's memory of the centre counts
+// against a static track's prediction, not against a moving one's).
+TEST(RingDetector, TrackPriorLowersTheBarOnlyInsideItsGate) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  const Vector3d origin(0, 0, 1), center(4.0, 0.5, 1.3);
+  std::vector<Vector3d> scan;
+  for (int i = 0; i < 8; ++i) {  // the arc from 20° to 110° in the ring's plane x = 4
+    const double th = (20.0 + 90.0 * i / 7.0) * M_PI / 180.0;
+    scan.push_back(center + Vector3d(0.04, 0.5 * std::cos(th), 0.5 * std::sin(th)) +
+                   Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  for (int i = 0; i < 2000; ++i) {  // ground
+    const double x = std::uniform_real_distribution<double>(0.5, 8.0)(rng);
+    const double y = std::uniform_real_distribution<double>(-3.0, 3.0)(rng);
+    scan.emplace_back(x, y, noise(rng));
+  }
+  const et::RingDetector detector;
+  const et::RingDetectionResult alone = detector.detect(scan, origin);
+  EXPECT_FALSE(alone.detected()) << "an arc of 8 returns passed the full bar";
+  et::DetectionPrior at_ring{center + Vector3d(0.0, 0.08, -0.05), 0.3, 1.0};
+  const et::RingDetectionResult gated = detector.detect(scan, origin, std::nullopt, nullptr, {at_ring});
+  ASSERT_TRUE(gated.detected()) << gated.message;
+  EXPECT_TRUE(gated.rings.front().gated);
+  EXPECT_LT((gated.rings.front().center_world - center).norm(), 0.1);
+  EXPECT_GT(std::abs(gated.rings.front().normal_world.x()), 0.95);
+  et::DetectionPrior elsewhere{center + Vector3d(0.0, 2.0, 0.0), 0.3, 1.0};
+  EXPECT_FALSE(detector.detect(scan, origin, std::nullopt, nullptr, {elsewhere}).detected());
+  // A full ring is accepted with or without the prior, and not flagged as gated.
+  std::vector<Vector3d> full = synthetic_scan(rng, origin, center, Vector3d::UnitX(), true);
+  const et::RingDetectionResult full_gated = detector.detect(full, origin, std::nullopt, nullptr, {at_ring});
+  ASSERT_TRUE(full_gated.detected()) << full_gated.message;
+  EXPECT_FALSE(full_gated.rings.front().gated);
+  // The map remembers a surface at the centre (a trail): a static prediction keeps the test, a
+  // moving one (a ring's own trail) does not.
+  et::RingDetectorConfig cfg;
+  cfg.min_hole_clearance_m = 0.3;
+  const et::RingDetector with_map(cfg);
+  const TrailField trail(center);
+  et::DetectionPrior parked = at_ring;
+  parked.speed_mps = 0.0;
+  EXPECT_FALSE(with_map.detect(scan, origin, std::nullopt, &trail, {parked}).detected());
+  EXPECT_TRUE(with_map.detect(scan, origin, std::nullopt, &trail, {at_ring}).detected());
+  // A surface in the hole still rejects the circle inside the gate: the arc continued over a
+  // wall patch filling the hole.
+  std::vector<Vector3d> filled = scan;
+  for (int i = 0; i < 60; ++i)
+    filled.push_back(center + Vector3d(0.04 + noise(rng), std::uniform_real_distribution<double>(-0.25, 0.25)(rng),
+                                       std::uniform_real_distribution<double>(-0.25, 0.25)(rng)));
+  EXPECT_FALSE(detector.detect(filled, origin, std::nullopt, nullptr, {at_ring}).detected());
+  // Bad priors are reported, not used.
+  const et::RingDetectionResult bad_prior = detector.detect(
+      scan, origin, std::nullopt, nullptr, {et::DetectionPrior{Vector3d(NAN, 0, 0), 0.3, 0.0}});
+  EXPECT_FALSE(bad_prior.detected());
+  EXPECT_FALSE(bad_prior.message.empty());
+  et::RingDetectorConfig bad;
+  bad.gated_min_inliers = bad.min_inliers + 1;
+  EXPECT_THROW(bad.validate(), earol::Error);
+  bad = et::RingDetectorConfig{};
+  bad.gated_max_arc_gap_deg = 100.0;
+  EXPECT_THROW(bad.validate(), earol::Error);
+}
+
+// Planarity: the same circle of returns is a ring in free space and not one where the surface
+// it lies on continues around it (the scan curves of a wall seen obliquely).
+TEST(RingDetector, CircleOnALargerSurfaceIsRejected) {
+  std::mt19937 rng(6);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Vector3d origin(0, 0, 1), center(4.0, 0.5, 1.3);
+  const std::vector<Vector3d> ring = synthetic_scan(rng, origin, center, Vector3d::UnitX(), true, 60);
+  std::vector<Vector3d> on_wall = ring;
+  // The plane x = 4 continues around the circle: sparse returns 0.65–1.1 m from the centre.
+  for (int i = 0; i < 80; ++i) {
+    const double a = 2.0 * M_PI * u01(rng), rho = 0.65 + 0.45 * u01(rng);
+    on_wall.push_back(center + Vector3d(noise(rng), rho * std::cos(a), rho * std::sin(a)));
+  }
+  et::RingDetectorConfig cfg;
+  cfg.max_plane_point_ratio = 1.0;
+  const et::RingDetector detector(cfg);
+  const et::RingDetectionResult free = detector.detect(ring, origin);
+  ASSERT_TRUE(free.detected()) << free.message;
+  EXPECT_LE(free.rings.front().plane_points, 5);
+  const et::RingDetectionResult wall = detector.detect(on_wall, origin);
+  EXPECT_FALSE(wall.detected());
+  EXPECT_NE(wall.message.find("circle on a larger surface"), std::string::npos) << wall.message;
+  // Off: the circle passes (the other tests do not see the surface outside the band).
+  const et::RingDetectionResult off = et::RingDetector().detect(on_wall, origin);
+  ASSERT_TRUE(off.detected()) << off.message;
+  EXPECT_GT(off.rings.front().plane_points, 40);
+}
+
 TEST(RingDetector, RegionOfInterestAndBadInput) {
   std::mt19937 rng(3);
   const et::RingDetector detector;

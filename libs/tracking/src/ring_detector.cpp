@@ -119,6 +119,37 @@ void RingDetectorConfig::validate() const {
               "ring_detector.max_see_through_ratio must be >= 0, got " << max_see_through_ratio);
   EAROL_CHECK(max_blocked_share >= 0.0 && max_blocked_share <= 1.0,
               "ring_detector.max_blocked_share must be in [0, 1], got " << max_blocked_share);
+  EAROL_CHECK(gated_min_inliers >= 3 && gated_min_inliers <= min_inliers,
+              "ring_detector.gated_min_inliers must be in [3, min_inliers], got "
+                  << gated_min_inliers);
+  EAROL_CHECK(gated_return_share >= 0.0 && gated_return_share <= min_return_share,
+              "ring_detector.gated_return_share must be in [0, min_return_share], got "
+                  << gated_return_share);
+  EAROL_CHECK(gated_arc_share >= 0.0 && gated_arc_share <= min_arc_share,
+              "ring_detector.gated_arc_share must be in [0, min_arc_share], got "
+                  << gated_arc_share);
+  EAROL_CHECK(gated_max_arc_gap_deg >= max_arc_gap_deg && gated_max_arc_gap_deg <= 360.0,
+              "ring_detector.gated_max_arc_gap_deg must be in [max_arc_gap_deg, 360], got "
+                  << gated_max_arc_gap_deg);
+  EAROL_CHECK(gated_min_inplane_spread_m >= 0.0 &&
+                  gated_min_inplane_spread_m <= min_inplane_spread_m,
+              "ring_detector.gated_min_inplane_spread_m must be in [0, min_inplane_spread_m], got "
+                  << gated_min_inplane_spread_m);
+  EAROL_CHECK(gated_min_cluster_extent_m >= 0.0 &&
+                  gated_min_cluster_extent_m <= min_cluster_extent_m,
+              "ring_detector.gated_min_cluster_extent_m must be in [0, min_cluster_extent_m], got "
+                  << gated_min_cluster_extent_m);
+  EAROL_CHECK(max_plane_point_ratio >= 0.0,
+              "ring_detector.max_plane_point_ratio must be >= 0 (infinity: off), got "
+                  << max_plane_point_ratio);
+  EAROL_CHECK(plane_reach_m > 0.0 && std::isfinite(plane_reach_m),
+              "ring_detector.plane_reach_m must be positive, got " << plane_reach_m);
+  EAROL_CHECK(gated_map_min_speed_mps >= 0.0,
+              "ring_detector.gated_map_min_speed_mps must be >= 0 (infinity: off), got "
+                  << gated_map_min_speed_mps);
+  EAROL_CHECK(gated_min_cluster_points >= 3 && gated_min_cluster_points <= min_cluster_points,
+              "ring_detector.gated_min_cluster_points must be in [3, min_cluster_points], got "
+                  << gated_min_cluster_points);
 }
 
 RingSensorModel RingSensorModel::from_lidar(const LidarParams& lidar) {
@@ -578,6 +609,7 @@ enum Reject {
   kArcGap,
   kHeight,
   kOnSurface,
+  kPlanar,
   kRejectCount
 };
 const char* reject_name(int r) {
@@ -614,6 +646,8 @@ const char* reject_name(int r) {
       return "centre off the height band";
     case kOnSurface:
       return "centre on a mapped surface";
+    case kPlanar:
+      return "circle on a larger surface";
     default:
       return "other";
   }
@@ -880,14 +914,54 @@ void count_hole_rays(const Points& scene, const Eigen::Vector3d& origin, const E
   }
 }
 
+/// Returns of `scene` in the circle's plane (|axial| ≤ plane_threshold_m) between the band's
+/// shell (3 inlier thresholds past the radius) and plane_reach_m past it, outside the 120°
+/// sector below the centre. A circle drawn on a wall or container side has the surface's
+/// scan curves continuing there; a ring stands in free space, its mast and vehicle below it.
+int count_plane_points(const Points& scene, const Eigen::Vector3d& center,
+                       const Eigen::Vector3d& normal, double radius, const RingDetectorConfig& c) {
+  const double inner = radius + 3.0 * c.ransac_threshold_m, outer = radius + c.plane_reach_m;
+  const double outer2 = outer * outer, inner2 = inner * inner;
+  // In-plane downward direction (the normal's horizontal part is the axis of an upright ring).
+  const Eigen::Vector3d down_in_plane = -Eigen::Vector3d::UnitZ() + normal.z() * normal;
+  const double down_norm = down_in_plane.norm();
+  int count = 0;
+  for (const Eigen::Vector3d& p : scene) {
+    const Eigen::Vector3d d = p - center;
+    const double d2 = d.squaredNorm();
+    if (d2 > outer2 + c.plane_threshold_m * c.plane_threshold_m) continue;
+    const double a = d.dot(normal);
+    if (std::abs(a) > c.plane_threshold_m) continue;
+    const double rho2 = d2 - a * a;
+    if (rho2 < inner2 || rho2 > outer2) continue;
+    if (down_norm > 1e-6 && d.dot(down_in_plane) > 0.5 * std::sqrt(rho2) * down_norm) continue;
+    ++count;
+  }
+  return count;
+}
+
 /// Steps 6–7 from one circle hypothesis: the ring, or the reason it is not one.
 std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Points& pts,
                                            const Points& scene,
                                            const Eigen::Vector3d& sensor_origin_world,
                                            const RingDetectorConfig& c, double usable_range_m,
-                                           const DistanceField* map, int& reason) {
+                                           const DistanceField* map,
+                                           const std::vector<DetectionPrior>& priors,
+                                           int& reason) {
   reason = kTooFewInliers;
   if (model.inliers < 3) return std::nullopt;
+  // Track-before-detect: inside a prior's gate the amount of band seen may be smaller (the
+  // gated_* bar); `full_bar` records whether the detection also meets the ordinary one.
+  const auto in_gate = [&](const Eigen::Vector3d& p, double slack_m, double min_speed_mps = 0.0) {
+    for (const DetectionPrior& g : priors)
+      if (g.speed_mps >= min_speed_mps &&
+          (p - g.center_world).squaredNorm() <= std::pow(g.radius_m + slack_m, 2))
+        return true;
+    return false;
+  };
+  const int min_inliers_here =
+      in_gate(model.center, c.ring_radius_m) ? c.gated_min_inliers : c.min_inliers;
+  bool full_bar = true;
   Eigen::Vector3d center = model.center, normal = model.normal;
   double radius = c.ring_radius_m;
   auto select = [&](Points& out) {
@@ -901,11 +975,15 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   Points inliers;
   for (int round = 0; round < 2; ++round) {
     select(inliers);
-    if (static_cast<int>(inliers.size()) < c.min_inliers) return std::nullopt;
+    if (static_cast<int>(inliers.size()) < min_inliers_here) return std::nullopt;
     refine_circle(inliers, center, normal, radius, 10, true);
   }
   select(inliers);
-  if (static_cast<int>(inliers.size()) < c.min_inliers) return std::nullopt;
+  // The gate is judged on the refined centre (the band correction below moves it by a few cm).
+  const bool gated = in_gate(center, 0.5 * c.ring_band_m);
+  const int min_inliers = gated ? c.gated_min_inliers : c.min_inliers;
+  if (static_cast<int>(inliers.size()) < min_inliers) return std::nullopt;
+  full_bar = full_bar && static_cast<int>(inliers.size()) >= c.min_inliers;
   reason = kTilt;
   if (std::abs(normal.z()) > std::sin(c.max_normal_tilt_deg * M_PI / 180.0) + 1e-9)
     return std::nullopt;
@@ -954,7 +1032,8 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   const double spread = std::sqrt(
       std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov2).eigenvalues()(0)));
   reason = kSpread;
-  if (spread < c.min_inplane_spread_m) return std::nullopt;
+  if (spread < (gated ? c.gated_min_inplane_spread_m : c.min_inplane_spread_m)) return std::nullopt;
+  full_bar = full_bar && spread >= c.min_inplane_spread_m;
   // A ring is a thin band in free space: a planar patch (wall, container side, chassis face)
   // holds a circle of inliers too, but also returns inside it and around the band.
   CircleModel fit;
@@ -1013,12 +1092,18 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   for (const Eigen::Vector3d& p : pts)
     support += point_to_circle_distance(p, center, normal, radius) <= 2.0 * c.ransac_threshold_m;
   reason = kFewForRange;
-  if (support < std::max<double>(c.min_inliers, std::ceil(c.min_return_share * predicted)))
+  const auto enough_returns = [&](int at_least, double share) {
+    return support >= std::max<double>(at_least, std::ceil(share * predicted));
+  };
+  if (!enough_returns(min_inliers, gated ? c.gated_return_share : c.min_return_share))
     return std::nullopt;
+  full_bar = full_bar && enough_returns(c.min_inliers, c.min_return_share);
 
   reason = kCoverage;
   const double expected_coverage = 1.0 - std::pow(35.0 / 36.0, std::min(predicted, 1000.0));
-  if (coverage < c.min_arc_share * expected_coverage) return std::nullopt;
+  if (coverage < (gated ? c.gated_arc_share : c.min_arc_share) * expected_coverage)
+    return std::nullopt;
+  full_bar = full_bar && coverage >= c.min_arc_share * expected_coverage;
   int free_rays = 0, blocked_rays = 0;
   std::array<bool, 36> see_through{};
   count_hole_rays(scene, sensor_origin_world, center, normal, radius, c, free_rays, blocked_rays,
@@ -1034,10 +1119,12 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   const bool hole_seen_free = c.hole_free_rays_override > 0 &&
                               aspect <= c.hole_override_max_aspect_deg * M_PI / 180.0 &&
                               free_rays >= c.hole_free_rays_override;
+  const bool on_surface = map != nullptr && c.min_hole_clearance_m > 0.0 &&
+                          map->contains(center) && map->distance(center) < c.min_hole_clearance_m;
+  const bool moving_gate = in_gate(center, 0.0, c.gated_map_min_speed_mps);
   reason = kOnSurface;
-  if (!hole_seen_free && map != nullptr && c.min_hole_clearance_m > 0.0 && map->contains(center) &&
-      map->distance(center) < c.min_hole_clearance_m)
-    return std::nullopt;
+  if (on_surface && !hole_seen_free && !moving_gate) return std::nullopt;
+  full_bar = full_bar && (!on_surface || hole_seen_free);
   // The visible arc: bins with returns on the circle against bins that rays crossed on the
   // band's footprint to return from behind it (a circle fitted to a trunk, a wall's end or a
   // crate edge continues into free space there; a ring's band stops those rays).
@@ -1063,9 +1150,15 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
     gap = std::max(gap, std::min(run, 36));
   }
   reason = kArcGap;
-  if (gap * 10.0 > c.max_arc_gap_deg + 360.0 * (1.0 - visible)) return std::nullopt;
+  const double gap_allowance = 360.0 * (1.0 - visible);
+  if (gap * 10.0 > (gated ? c.gated_max_arc_gap_deg : c.max_arc_gap_deg) + gap_allowance)
+    return std::nullopt;
+  full_bar = full_bar && gap * 10.0 <= c.max_arc_gap_deg + gap_allowance;
   reason = kSeeThrough;
   if (through_bins > c.max_see_through_ratio * seen_bins) return std::nullopt;
+  const int plane_points = count_plane_points(scene, center, normal, radius, c);
+  reason = kPlanar;
+  if (plane_points > c.max_plane_point_ratio * n_in) return std::nullopt;
 
   RingDetection det;
   det.center_world = center;
@@ -1085,6 +1178,8 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   det.hole_blocked_returns = blocked_rays;
   det.see_through_bins = through_bins;
   det.max_arc_gap_deg = 10.0 * gap;
+  det.gated = !full_bar;
+  det.plane_points = plane_points;
   return det;
 }
 
@@ -1108,16 +1203,47 @@ RingCandidateReport candidate_report(const Points& cloud, const std::vector<int>
 std::optional<RingDetection> fit_ring(const Points& pts, const Points& scene,
                                       const Eigen::Vector3d& sensor_origin_world,
                                       const RingDetectorConfig& c, double usable_range_m,
-                                      const DistanceField* map, std::mt19937& rng, int& reason) {
+                                      const DistanceField* map,
+                                      const std::vector<DetectionPrior>& priors, bool near_prior,
+                                      std::mt19937& rng, int& reason) {
   const Points sub = voxel_downsample(pts, c.ransac_voxel_m);
   std::vector<CircleModel> top;
+  // Near a prior the best-scored circle of the cluster is often its chassis or a wall; the
+  // next ones get their chance at the gate.
+  const int hypotheses = near_prior ? std::max(c.ransac_hypotheses, 3) : c.ransac_hypotheses;
   ransac_circle(sub, thin_points(sub, pts, 0.15, 0.035), c, rng, &top,
-                static_cast<std::size_t>(c.ransac_hypotheses));
+                static_cast<std::size_t>(hypotheses));
+  // Each prior's prediction is a hypothesis of its own, tried first: the centre where the
+  // track predicts it, the axis the horizontal direction the cluster's returns at a radius
+  // from it are most nearly perpendicular to (an arc seen edge-on leaves RANSAC two mirror
+  // circles, the prediction picks the right one).
+  if (near_prior) {
+    std::vector<CircleModel> seeded;
+    for (const DetectionPrior& g : priors) {
+      Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+      int on_circle = 0;
+      for (const Eigen::Vector3d& p : sub) {
+        const Eigen::Vector3d d = p - g.center_world;
+        if (std::abs(d.norm() - c.ring_radius_m) > g.radius_m) continue;
+        scatter += d.head<2>() * d.head<2>().transpose();
+        ++on_circle;
+      }
+      if (on_circle < 3) continue;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(scatter);
+      CircleModel m;
+      m.center = g.center_world;
+      m.normal = Eigen::Vector3d(es.eigenvectors()(0, 0), es.eigenvectors()(1, 0), 0.0).normalized();
+      m.radius = c.ring_radius_m;
+      count_support(sub, m, c);
+      if (m.inliers >= 3) seeded.push_back(m);
+    }
+    top.insert(top.begin(), seeded.begin(), seeded.end());
+  }
   reason = kTooFewInliers;
   for (std::size_t h = 0; h < top.size(); ++h) {
     int why = kTooFewInliers;
     std::optional<RingDetection> det =
-        fit_ring_from(top[h], pts, scene, sensor_origin_world, c, usable_range_m, map, why);
+        fit_ring_from(top[h], pts, scene, sensor_origin_world, c, usable_range_m, map, priors, why);
     if (det) return det;
     if (h == 0) reason = why;
   }
@@ -1162,8 +1288,15 @@ int RingDetector::required_returns(double range_m, double aspect_rad) const {
 RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& points_world,
                                          const Eigen::Vector3d& sensor_origin_world,
                                          const std::optional<RegionOfInterest>& roi,
-                                         const DistanceField* map) const {
+                                         const DistanceField* map,
+                                         const std::vector<DetectionPrior>& priors) const {
   RingDetectionResult result;
+  for (const DetectionPrior& g : priors)
+    if (!g.center_world.allFinite() || !(g.radius_m > 0.0) || !std::isfinite(g.radius_m)) {
+      result.status = RingDetectionResult::Status::kNoRing;
+      result.message = "a detection prior is not finite or has no positive radius";
+      return result;
+    }
   if (!sensor_origin_world.allFinite()) {
     result.status = RingDetectionResult::Status::kInvalidOrigin;
     result.message = "sensor origin is not finite";
@@ -1236,7 +1369,23 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
   // 3–4. Coarse Euclidean clustering; oversized clusters lose their wall patches and are
   // re-clustered (coarse, then fine); what still exceeds a ring is dropped.
   std::mt19937 rng(c.seed);
+  // A cluster near a prior's gate may be smaller (the fragments of an edge-on band).
+  const int min_points = priors.empty() ? c.min_cluster_points : c.gated_min_cluster_points;
+  const auto near_prior = [&](const std::vector<int>& idx) {
+    if (priors.empty()) return false;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+    for (int i : idx) {
+      lo = lo.cwiseMin(cloud[static_cast<std::size_t>(i)]);
+      hi = hi.cwiseMax(cloud[static_cast<std::size_t>(i)]);
+    }
+    for (const DetectionPrior& g : priors) {
+      const Eigen::Vector3d gap = (lo - g.center_world).cwiseMax(g.center_world - hi).cwiseMax(0.0);
+      if (gap.norm() <= g.radius_m + c.ring_radius_m + c.ransac_threshold_m) return true;
+    }
+    return false;
+  };
   std::vector<std::vector<int>> candidates;
+  std::vector<char> candidate_near_prior;
   int too_small = 0, too_large = 0;
   struct Pending {
     std::vector<int> idx;
@@ -1244,7 +1393,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
   };
   std::vector<Pending> pending;
   for (std::vector<int>& cl :
-       euclidean_clusters(cloud, c.cluster_tolerance_m, c.min_cluster_points, c.max_cluster_points))
+       euclidean_clusters(cloud, c.cluster_tolerance_m, min_points, c.max_cluster_points))
     pending.push_back({std::move(cl), 0});
   while (!pending.empty()) {
     Pending job = std::move(pending.back());
@@ -1253,13 +1402,16 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     auto report = [&](const char* outcome) {
       result.candidates.push_back(candidate_report(cloud, job.idx, outcome));
     };
-    if (extent < c.min_cluster_extent_m) {
+    const bool gated = near_prior(job.idx);
+    if (!gated && static_cast<int>(job.idx.size()) < c.min_cluster_points) continue;
+    if (extent < (gated ? c.gated_min_cluster_extent_m : c.min_cluster_extent_m)) {
       ++too_small;
       report("cluster too small");
       continue;
     }
     if (extent <= c.max_cluster_extent_m) {
       candidates.push_back(std::move(job.idx));
+      candidate_near_prior.push_back(gated);
       continue;
     }
     if (job.stage == 2) {
@@ -1273,7 +1425,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     rest.reserve(job.idx.size());
     for (int i : job.idx) rest.push_back(cloud[static_cast<std::size_t>(i)]);
     for (const std::vector<int>& sub :
-         euclidean_clusters(rest, tolerance, c.min_cluster_points, c.max_cluster_points)) {
+         euclidean_clusters(rest, tolerance, min_points, c.max_cluster_points)) {
       Pending next{{}, job.stage + 1};
       next.idx.reserve(sub.size());
       for (int q : sub) next.idx.push_back(job.idx[static_cast<std::size_t>(q)]);
@@ -1283,14 +1435,16 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
 
   // 5–7. Per candidate: circle RANSAC, refinement, band correction, checks.
   std::array<int, kRejectCount> rejected{};
-  for (const std::vector<int>& cand : candidates) {
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const std::vector<int>& cand = candidates[k];
     ++result.clusters;
     Points pts;
     pts.reserve(cand.size());
     for (int i : cand) pts.push_back(cloud[static_cast<std::size_t>(i)]);
     int reason = 0;
     const std::optional<RingDetection> det =
-        fit_ring(pts, scene, sensor_origin_world, c, usable_range_m_, map, rng, reason);
+        fit_ring(pts, scene, sensor_origin_world, c, usable_range_m_, map, priors,
+                 candidate_near_prior[k] != 0, rng, reason);
     result.candidates.push_back(candidate_report(cloud, cand, det ? "accepted" : reject_name(reason)));
     if (det)
       result.rings.push_back(*det);

@@ -14,6 +14,10 @@
 namespace earol::tracking {
 
 void RingTrackerConfig::validate() const {
+  EAROL_CHECK(prior_min_radius_m > 0.0 && prior_max_radius_m >= prior_min_radius_m &&
+                  std::isfinite(prior_max_radius_m),
+              "ring_tracker: need 0 < prior_min_radius_m <= prior_max_radius_m, got "
+                  << prior_min_radius_m << ", " << prior_max_radius_m);
   EAROL_CHECK(accel_noise_psd > 0.0 && std::isfinite(accel_noise_psd),
               "ring_tracker.accel_noise_psd must be positive, got " << accel_noise_psd);
   EAROL_CHECK(measurement_sigma_m > 0.0 && std::isfinite(measurement_sigma_m),
@@ -456,6 +460,30 @@ TargetEstimate RingTracker::predict(Seconds stamp_s) const {
   e.v_world = x.tail<3>();
   e.covariance = F * e.covariance * F.transpose() + Q;
   return e;
+}
+
+std::vector<DetectionPrior> RingTracker::detection_priors(Seconds stamp_s) const {
+  std::vector<DetectionPrior> out;
+  const double dt = has_stamp_ ? std::max(0.0, stamp_s - last_stamp_s_) : 0.0;
+  Mat6 F, Q;
+  cv_model(dt, config_.accel_noise_psd, config_.vertical_accel_noise_psd, F, Q);
+  const Eigen::Matrix3d R =
+      config_.measurement_sigma_m * config_.measurement_sigma_m * Eigen::Matrix3d::Identity();
+  for (const Track& t : tracks_) {
+    if (!t.confirmed) continue;
+    const Vec6 x = F * t.x;
+    const Mat6 P = F * t.P * F.transpose() + Q;
+    const Eigen::Matrix3d S = P.topLeftCorner<3, 3>() + R;
+    const double largest =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S, Eigen::EigenvaluesOnly).eigenvalues()(2);
+    DetectionPrior g;
+    g.center_world = x.head<3>();
+    g.speed_mps = x.segment<2>(3).norm();
+    g.radius_m = std::clamp(std::sqrt(config_.gate_chi2 * std::max(0.0, largest)),
+                            config_.prior_min_radius_m, config_.prior_max_radius_m);
+    out.push_back(g);
+  }
+  return out;
 }
 
 std::optional<RegionOfInterest> RingTracker::region_of_interest(Seconds stamp_s,

@@ -194,6 +194,32 @@ struct RingDetectorConfig {
             ///< from behind it, per bin holding inliers: the circle continues where nothing is
   double max_blocked_share =
       0.2;  ///< largest share of the through-hole returns that may be blocked (≥ 2 blocked)
+  // ---- Planarity: a circle drawn on a wall lies in a surface that continues past it --------
+  /// Returns of the frame in the circle's plane (within plane_threshold_m) outside the band's
+  /// shell, out to plane_reach_m past the radius, outside the 120° sector below the centre
+  /// (the mast and the vehicle body), per inlier: above this the circle is part of a larger
+  /// surface (a wall, a container side seen obliquely), not a ring in free space (inf: off).
+  double max_plane_point_ratio = std::numeric_limits<double>::infinity();
+  double plane_reach_m = 0.6;  ///< outer edge of the in-plane annulus, past the radius [m]
+
+  // ---- Track-before-detect: a lower bar inside a confirmed track's gate --------------------
+  // A circle whose centre lies where a confirmed track predicts the ring (a prior given to
+  // detect()) needs less evidence of its own: the track already is. The tests that tell a ring
+  // from a surface (tilt, radius, residual, hole, shell, height, free space, map) stay as they
+  // are; only the amount of band seen is relaxed, which is what a ring seen nearly edge-on or
+  // at range lacks (one arc of its band, a few returns).
+  int gated_min_inliers = 4;            ///< min_inliers inside a prior's gate
+  double gated_return_share = 0.2;      ///< min_return_share inside a prior's gate
+  double gated_arc_share = 0.1;         ///< min_arc_share inside a prior's gate
+  double gated_max_arc_gap_deg = 300.0;  ///< max_arc_gap_deg inside a prior's gate [deg]
+  double gated_min_inplane_spread_m = 0.025;  ///< min_inplane_spread_m inside a gate [m]
+  double gated_min_cluster_extent_m = 0.2;    ///< min_cluster_extent_m near a gate [m]
+  int gated_min_cluster_points = 4;           ///< min_cluster_points near a gate
+  /// Inside the gate of a prior moving at least this fast, the map's memory of the centre
+  /// (min_hole_clearance_m) is not held against the circle: a moving ring's band leaves its
+  /// trail on the map where its centre is a moment later, and a wall does not move
+  /// (infinity: the map always decides) [m/s].
+  double gated_map_min_speed_mps = 0.3;
 
   void validate() const;
 };
@@ -219,6 +245,8 @@ struct RingDetection {
   int hole_blocked_returns = 0;    ///< returns through the hole on or near the plane
   int see_through_bins = 0;  ///< 10° bins without inliers where rays crossed the band's place
   double max_arc_gap_deg = 0.0;  ///< largest empty arc between inliers [deg]
+  bool gated = false;  ///< accepted inside a prior's gate under the lower bar (gated_* fields)
+  int plane_points = 0;  ///< returns in the circle's plane around it (max_plane_point_ratio)
 };
 
 /// What became of one cluster of the frame (diagnostics: why a ring was missed).
@@ -254,6 +282,13 @@ struct RegionOfInterest {
   double radius_m = 2.0;
 };
 
+/// Where a track predicts a ring in this frame (track-before-detect; see detect()).
+struct DetectionPrior {
+  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
+  double radius_m = 0.5;   ///< gate radius around the prediction [m]
+  double speed_mps = 0.0;  ///< the track's speed [m/s]
+};
+
 class RingDetector {
  public:
   explicit RingDetector(const RingDetectorConfig& config = RingDetectorConfig());
@@ -273,10 +308,14 @@ class RingDetector {
 
   /// Detect rings in a (deskewed) scan of world points seen from sensor_origin_world.
   /// `map` (optional, e.g. the planner's ESDF) enables the hole test of min_hole_clearance_m.
+  /// `priors` (optional, e.g. RingTracker::detection_priors) are gates where a track predicts a
+  /// ring: circles centred inside one are accepted on the lower gated_* bar. The whole frame
+  /// is still searched, and a circle outside every gate needs the full evidence.
   RingDetectionResult detect(const std::vector<Eigen::Vector3d>& points_world,
                              const Eigen::Vector3d& sensor_origin_world,
                              const std::optional<RegionOfInterest>& roi = std::nullopt,
-                             const DistanceField* map = nullptr) const;
+                             const DistanceField* map = nullptr,
+                             const std::vector<DetectionPrior>& priors = {}) const;
 
  private:
   RingDetectorConfig config_;

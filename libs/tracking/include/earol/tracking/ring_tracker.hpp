@@ -89,6 +89,10 @@ struct RingTrackerConfig {
       100.0;  ///< λ multiplier for detections flagged on a mapped surface (≥ 1)
   bool confirm_requires_unmapped =
       true;  ///< confirm only after ≥ 1 detection not on a mapped surface
+  /// Gates handed to the detector (detection_priors): the χ² gate of the predicted position
+  /// (innovation covariance P_pp + R at gate_chi2, largest axis), clamped to this band [m].
+  double prior_min_radius_m = 0.25;
+  double prior_max_radius_m = 0.8;
 
   void validate() const;
 };
@@ -184,6 +188,11 @@ class RingTracker {
   /// callers that want to look closer; detection should still run on the full frame, or a
   /// wrong lock could never be corrected.
   std::optional<RegionOfInterest> region_of_interest(Seconds stamp_s, double radius_m = 2.0) const;
+
+  /// Where the confirmed tracks predict the ring at stamp_s, each with its association gate
+  /// (see prior_min_radius_m): the detector's priors for track-before-detect. Empty without a
+  /// confirmed track; tentative tracks get none, so clutter cannot lower its own bar.
+  std::vector<DetectionPrior> detection_priors(Seconds stamp_s) const;
 
   /// Drops every track (the stamp order is kept).
   void reset();
