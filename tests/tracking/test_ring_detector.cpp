@@ -344,10 +344,10 @@ TEST(RingDetector, TrackPriorLowersTheBarOnlyInsideItsGate) {
   EXPECT_FALSE(bad_prior.detected());
   EXPECT_FALSE(bad_prior.message.empty());
   et::RingDetectorConfig bad;
-  bad.gated_min_inliers = bad.min_inliers + 1;
+  bad.gated_min_inliers = 2;
   EXPECT_THROW(bad.validate(), earol::Error);
   bad = et::RingDetectorConfig{};
-  bad.gated_max_arc_gap_deg = 100.0;
+  bad.gated_max_arc_gap_deg = 400.0;
   EXPECT_THROW(bad.validate(), earol::Error);
 }
 
@@ -375,7 +375,9 @@ TEST(RingDetector, CircleOnALargerSurfaceIsRejected) {
   EXPECT_FALSE(wall.detected());
   EXPECT_NE(wall.message.find("circle on a larger surface"), std::string::npos) << wall.message;
   // Off: the circle passes (the other tests do not see the surface outside the band).
-  const et::RingDetectionResult off = et::RingDetector().detect(on_wall, origin);
+  et::RingDetectorConfig off_cfg;
+  off_cfg.max_plane_point_ratio = std::numeric_limits<double>::infinity();
+  const et::RingDetectionResult off = et::RingDetector(off_cfg).detect(on_wall, origin);
   ASSERT_TRUE(off.detected()) << off.message;
   EXPECT_GT(off.rings.front().plane_points, 40);
 }

@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -190,16 +191,22 @@ bool positive(const et::RingDetector& detector, const Frame& f) {
   return f.target_returns >= detector.required_returns(range, aspect);
 }
 
+/// Track priors per frame (track-before-detect); empty function: none.
+using PriorsOf = std::function<std::vector<et::DetectionPrior>(const Frame&)>;
+
 /// `labeller` decides the positives (its sensor model), `detector` detects.
 Score evaluate(const et::RingDetector& labeller, const et::RingDetector& detector,
-               const es::World& world, const std::vector<Frame>& frames, bool use_map) {
+               const es::World& world, const std::vector<Frame>& frames, bool use_map,
+               const PriorsOf& priors_of = {}) {
   Score sc;
   for (const Frame& f : frames) {
     ++sc.frames;
     const es::WorldDistanceField map(world, f.t_s);
+    const std::vector<et::DetectionPrior> priors =
+        priors_of ? priors_of(f) : std::vector<et::DetectionPrior>{};
     const auto t0 = std::chrono::steady_clock::now();
-    const et::RingDetectionResult r =
-        detector.detect(f.points_world, f.origin_world, std::nullopt, use_map ? &map : nullptr);
+    const et::RingDetectionResult r = detector.detect(f.points_world, f.origin_world, std::nullopt,
+                                                      use_map ? &map : nullptr, priors);
     sc.ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     const bool pos = positive(labeller, f);
@@ -354,6 +361,45 @@ TEST(RingDetectorLabels, WithoutMapAgainstTheOldRule) {
            b.target_free.false_reports;
   };
   EXPECT_GT(falses(maze_old, outdoor_old), falses(maze, outdoor));
+}
+
+// Track-before-detect against the labels: the same frames with a confirmed track's prior
+// where the target is (its true centre moved by a track-like error of 0.1 m, gate 0.4 m) give
+// more recall at no loss of precision; on the target-free frames the same priors (where the
+// target would be) give no detection: a lower bar inside a gate does not make rings of clutter.
+TEST(RingDetectorLabels, TrackPriorRaisesRecallNotClutter) {
+  const earol::LidarParams lidar;
+  for (const std::string name : {"maze", "outdoor"}) {
+    es::World free_world = es::World::builtin(name);
+    es::World world = free_world;
+    const es::GroundTarget target = make_target(world, 1);
+    const es::TargetObjectIds ids = target.add_to(world);
+    const double ground_z =
+        world.ground().height_at(world.info().start_p_world.x(), world.info().start_p_world.y());
+    const et::RingDetector detector(
+        flight_stack_config(lidar, ground_z + target.config().ring_center_height_m));
+    const Path path = name == "maze" ? maze_path() : outdoor_path();
+    const PriorsOf at_target = [&](const Frame& f) {
+      const Vector3d c = target.ring_center_world(f.t_s);
+      return std::vector<et::DetectionPrior>{
+          {c + Vector3d(0.06, -0.06, 0.05), 0.4, target.config().speed_mps}};
+    };
+    const std::vector<Frame> with =
+        simulate(world, &target, ids.ring_ids.at(0), path, 160, 0.3, 21);
+    const Score plain = evaluate(detector, detector, world, with, true);
+    const Score gated = evaluate(detector, detector, world, with, true, at_target);
+    const std::vector<Frame> without = simulate(free_world, nullptr, -100, path, 80, 0.6, 21);
+    const Score gated_free = evaluate(detector, detector, free_world, without, true, at_target);
+    print(name + "_no_prior", plain);
+    print(name + "_prior", gated);
+    print(name + "_prior_target_free", gated_free);
+    EXPECT_GE(plain.positives, 30) << name;
+    // Measured (2026-12-24): maze +12 points; outdoor ±0 (these frames view the ring from its
+    // side; the flights' edge-on views from behind are where the outdoor gain is).
+    EXPECT_GE(gated.recall(), plain.recall() + (name == "maze" ? 0.05 : 0.0)) << name;
+    EXPECT_GE(gated.precision(), 0.95) << name;
+    EXPECT_EQ(gated_free.false_reports, 0) << name << ": a prior alone made a ring of clutter";
+  }
 }
 
 // The model's expected return count against the simulator's labelled returns on a static

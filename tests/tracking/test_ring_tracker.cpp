@@ -628,3 +628,53 @@ TEST(RingTracker, TrackSetStaysBounded) {
   ASSERT_TRUE(tracker.has_track());
   EXPECT_LT((tracker.estimate().p_world - (p0 + v * t_of(49))).norm(), 0.05);
 }
+
+// The detector's priors (track-before-detect): none from tentative tracks (clutter must not
+// lower its own bar), one per confirmed track at its prediction, with the χ² gate of the
+// predicted innovation covariance (computed here from the track's own P, the closed form),
+// widening while the track coasts, and the track's speed.
+TEST(RingTracker, DetectionPriorsComeFromConfirmedTracksOnly) {
+  et::RingTrackerConfig cfg;
+  cfg.prior_max_radius_m = 5.0;  // unclamped above, to compare with the closed form
+  et::RingTracker tracker(cfg);
+  const Vector3d p0(2.0, -1.0, 1.3), v(0.8, 0.0, 0.0);
+  EXPECT_TRUE(tracker.detection_priors(0.0).empty());
+  tracker.update(t_of(0), std::optional<Vector3d>(p0));
+  tracker.update(t_of(1), std::optional<Vector3d>(p0 + v * t_of(1)));
+  EXPECT_TRUE(tracker.detection_priors(t_of(2)).empty()) << "a tentative track gave a prior";
+  for (int k = 2; k <= 15; ++k) tracker.update(t_of(k), std::optional<Vector3d>(p0 + v * t_of(k)));
+  ASSERT_TRUE(tracker.has_track());
+  const std::vector<et::DetectionPrior> priors = tracker.detection_priors(t_of(16));
+  ASSERT_EQ(priors.size(), 1u);
+  EXPECT_LT((priors[0].center_world - (p0 + v * t_of(16))).norm(), 0.03);
+  EXPECT_NEAR(priors[0].speed_mps, v.norm(), 0.05);
+  // Closed form: F P Fᵀ + Q at dt = 0.1 s, plus R, largest eigenvalue, at the χ² gate.
+  const et::Track& t = tracker.tracks().front();
+  const double dt = 0.1, q = cfg.accel_noise_psd;
+  Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity(), Q = Eigen::Matrix<double, 6, 6>::Zero();
+  F.block<3, 3>(0, 3) = dt * Eigen::Matrix3d::Identity();
+  const Vector3d qd(q, q, cfg.vertical_accel_noise_psd);
+  Q.block<3, 3>(0, 0) = (qd * dt * dt * dt / 3.0).asDiagonal();
+  Q.block<3, 3>(0, 3) = (qd * dt * dt / 2.0).asDiagonal();
+  Q.block<3, 3>(3, 0) = Q.block<3, 3>(0, 3);
+  Q.block<3, 3>(3, 3) = (qd * dt).asDiagonal();
+  const Eigen::Matrix3d S = (F * t.P * F.transpose() + Q).topLeftCorner<3, 3>() +
+                            cfg.measurement_sigma_m * cfg.measurement_sigma_m * Eigen::Matrix3d::Identity();
+  const double expected = std::max(cfg.prior_min_radius_m,
+                                   std::sqrt(cfg.gate_chi2 * Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvalues()(2)));
+  EXPECT_NEAR(priors[0].radius_m, expected, 1e-9);
+  // Coasting 0.8 s: the gate widens and stays within the configured band.
+  const std::vector<et::DetectionPrior> later = tracker.detection_priors(t_of(23));
+  ASSERT_EQ(later.size(), 1u);
+  EXPECT_GT(later[0].radius_m, priors[0].radius_m);
+  et::RingTrackerConfig clamped;
+  clamped.prior_max_radius_m = 0.3;
+  et::RingTracker small(clamped);
+  for (int k = 0; k <= 5; ++k) small.update(t_of(k), std::optional<Vector3d>(p0 + v * t_of(k)));
+  ASSERT_EQ(small.detection_priors(t_of(30)).size(), 1u);
+  EXPECT_DOUBLE_EQ(small.detection_priors(t_of(30))[0].radius_m, 0.3);
+  et::RingTrackerConfig bad;
+  bad.prior_min_radius_m = 1.0;
+  bad.prior_max_radius_m = 0.5;
+  EXPECT_THROW(bad.validate(), earol::Error);
+}

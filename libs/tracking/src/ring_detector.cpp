@@ -119,26 +119,24 @@ void RingDetectorConfig::validate() const {
               "ring_detector.max_see_through_ratio must be >= 0, got " << max_see_through_ratio);
   EAROL_CHECK(max_blocked_share >= 0.0 && max_blocked_share <= 1.0,
               "ring_detector.max_blocked_share must be in [0, 1], got " << max_blocked_share);
-  EAROL_CHECK(gated_min_inliers >= 3 && gated_min_inliers <= min_inliers,
-              "ring_detector.gated_min_inliers must be in [3, min_inliers], got "
-                  << gated_min_inliers);
-  EAROL_CHECK(gated_return_share >= 0.0 && gated_return_share <= min_return_share,
-              "ring_detector.gated_return_share must be in [0, min_return_share], got "
-                  << gated_return_share);
-  EAROL_CHECK(gated_arc_share >= 0.0 && gated_arc_share <= min_arc_share,
-              "ring_detector.gated_arc_share must be in [0, min_arc_share], got "
-                  << gated_arc_share);
-  EAROL_CHECK(gated_max_arc_gap_deg >= max_arc_gap_deg && gated_max_arc_gap_deg <= 360.0,
-              "ring_detector.gated_max_arc_gap_deg must be in [max_arc_gap_deg, 360], got "
+  // The gated_* values are a lower bar: inside a gate the less demanding of each pair applies.
+  EAROL_CHECK(gated_min_inliers >= 3,
+              "ring_detector.gated_min_inliers must be >= 3, got " << gated_min_inliers);
+  EAROL_CHECK(gated_return_share >= 0.0 && gated_return_share <= 1.0,
+              "ring_detector.gated_return_share must be in [0, 1], got " << gated_return_share);
+  EAROL_CHECK(gated_arc_share >= 0.0 && gated_arc_share <= 1.0,
+              "ring_detector.gated_arc_share must be in [0, 1], got " << gated_arc_share);
+  EAROL_CHECK(gated_max_arc_gap_deg > 0.0 && gated_max_arc_gap_deg <= 360.0,
+              "ring_detector.gated_max_arc_gap_deg must be in (0, 360], got "
                   << gated_max_arc_gap_deg);
-  EAROL_CHECK(gated_min_inplane_spread_m >= 0.0 &&
-                  gated_min_inplane_spread_m <= min_inplane_spread_m,
-              "ring_detector.gated_min_inplane_spread_m must be in [0, min_inplane_spread_m], got "
+  EAROL_CHECK(gated_min_inplane_spread_m >= 0.0 && gated_min_inplane_spread_m < ring_radius_m,
+              "ring_detector.gated_min_inplane_spread_m must be in [0, ring_radius_m), got "
                   << gated_min_inplane_spread_m);
-  EAROL_CHECK(gated_min_cluster_extent_m >= 0.0 &&
-                  gated_min_cluster_extent_m <= min_cluster_extent_m,
-              "ring_detector.gated_min_cluster_extent_m must be in [0, min_cluster_extent_m], got "
+  EAROL_CHECK(gated_min_cluster_extent_m >= 0.0 && gated_min_cluster_extent_m < 2.0 * ring_radius_m,
+              "ring_detector.gated_min_cluster_extent_m must be in [0, ring diameter), got "
                   << gated_min_cluster_extent_m);
+  EAROL_CHECK(gated_min_cluster_points >= 3,
+              "ring_detector.gated_min_cluster_points must be >= 3, got " << gated_min_cluster_points);
   EAROL_CHECK(max_plane_point_ratio >= 0.0,
               "ring_detector.max_plane_point_ratio must be >= 0 (infinity: off), got "
                   << max_plane_point_ratio);
@@ -147,9 +145,6 @@ void RingDetectorConfig::validate() const {
   EAROL_CHECK(gated_map_min_speed_mps >= 0.0,
               "ring_detector.gated_map_min_speed_mps must be >= 0 (infinity: off), got "
                   << gated_map_min_speed_mps);
-  EAROL_CHECK(gated_min_cluster_points >= 3 && gated_min_cluster_points <= min_cluster_points,
-              "ring_detector.gated_min_cluster_points must be in [3, min_cluster_points], got "
-                  << gated_min_cluster_points);
 }
 
 RingSensorModel RingSensorModel::from_lidar(const LidarParams& lidar) {
@@ -960,7 +955,8 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
     return false;
   };
   const int min_inliers_here =
-      in_gate(model.center, c.ring_radius_m) ? c.gated_min_inliers : c.min_inliers;
+      in_gate(model.center, c.ring_radius_m) ? std::min(c.gated_min_inliers, c.min_inliers)
+                                             : c.min_inliers;
   bool full_bar = true;
   Eigen::Vector3d center = model.center, normal = model.normal;
   double radius = c.ring_radius_m;
@@ -981,7 +977,7 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   select(inliers);
   // The gate is judged on the refined centre (the band correction below moves it by a few cm).
   const bool gated = in_gate(center, 0.5 * c.ring_band_m);
-  const int min_inliers = gated ? c.gated_min_inliers : c.min_inliers;
+  const int min_inliers = gated ? std::min(c.gated_min_inliers, c.min_inliers) : c.min_inliers;
   if (static_cast<int>(inliers.size()) < min_inliers) return std::nullopt;
   full_bar = full_bar && static_cast<int>(inliers.size()) >= c.min_inliers;
   reason = kTilt;
@@ -1032,7 +1028,9 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   const double spread = std::sqrt(
       std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov2).eigenvalues()(0)));
   reason = kSpread;
-  if (spread < (gated ? c.gated_min_inplane_spread_m : c.min_inplane_spread_m)) return std::nullopt;
+  if (spread < (gated ? std::min(c.gated_min_inplane_spread_m, c.min_inplane_spread_m)
+                      : c.min_inplane_spread_m))
+    return std::nullopt;
   full_bar = full_bar && spread >= c.min_inplane_spread_m;
   // A ring is a thin band in free space: a planar patch (wall, container side, chassis face)
   // holds a circle of inliers too, but also returns inside it and around the band.
@@ -1095,13 +1093,15 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   const auto enough_returns = [&](int at_least, double share) {
     return support >= std::max<double>(at_least, std::ceil(share * predicted));
   };
-  if (!enough_returns(min_inliers, gated ? c.gated_return_share : c.min_return_share))
+  if (!enough_returns(min_inliers, gated ? std::min(c.gated_return_share, c.min_return_share)
+                                         : c.min_return_share))
     return std::nullopt;
   full_bar = full_bar && enough_returns(c.min_inliers, c.min_return_share);
 
   reason = kCoverage;
   const double expected_coverage = 1.0 - std::pow(35.0 / 36.0, std::min(predicted, 1000.0));
-  if (coverage < (gated ? c.gated_arc_share : c.min_arc_share) * expected_coverage)
+  if (coverage <
+      (gated ? std::min(c.gated_arc_share, c.min_arc_share) : c.min_arc_share) * expected_coverage)
     return std::nullopt;
   full_bar = full_bar && coverage >= c.min_arc_share * expected_coverage;
   int free_rays = 0, blocked_rays = 0;
@@ -1151,7 +1151,9 @@ std::optional<RingDetection> fit_ring_from(const CircleModel& model, const Point
   }
   reason = kArcGap;
   const double gap_allowance = 360.0 * (1.0 - visible);
-  if (gap * 10.0 > (gated ? c.gated_max_arc_gap_deg : c.max_arc_gap_deg) + gap_allowance)
+  if (gap * 10.0 >
+      (gated ? std::max(c.gated_max_arc_gap_deg, c.max_arc_gap_deg) : c.max_arc_gap_deg) +
+          gap_allowance)
     return std::nullopt;
   full_bar = full_bar && gap * 10.0 <= c.max_arc_gap_deg + gap_allowance;
   reason = kSeeThrough;
@@ -1370,7 +1372,8 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
   // re-clustered (coarse, then fine); what still exceeds a ring is dropped.
   std::mt19937 rng(c.seed);
   // A cluster near a prior's gate may be smaller (the fragments of an edge-on band).
-  const int min_points = priors.empty() ? c.min_cluster_points : c.gated_min_cluster_points;
+  const int min_points = priors.empty() ? c.min_cluster_points
+                                        : std::min(c.min_cluster_points, c.gated_min_cluster_points);
   const auto near_prior = [&](const std::vector<int>& idx) {
     if (priors.empty()) return false;
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
@@ -1404,7 +1407,8 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
     };
     const bool gated = near_prior(job.idx);
     if (!gated && static_cast<int>(job.idx.size()) < c.min_cluster_points) continue;
-    if (extent < (gated ? c.gated_min_cluster_extent_m : c.min_cluster_extent_m)) {
+    if (extent < (gated ? std::min(c.gated_min_cluster_extent_m, c.min_cluster_extent_m)
+                        : c.min_cluster_extent_m)) {
       ++too_small;
       report("cluster too small");
       continue;

@@ -199,7 +199,9 @@ struct RingDetectorConfig {
   /// shell, out to plane_reach_m past the radius, outside the 120° sector below the centre
   /// (the mast and the vehicle body), per inlier: above this the circle is part of a larger
   /// surface (a wall, a container side seen obliquely), not a ring in free space (inf: off).
-  double max_plane_point_ratio = std::numeric_limits<double>::infinity();
+  /// On the dev seeds 21–24 the false detections had 0–3.6 (outdoor 0–1.6), 8 of 800 true
+  /// ones more than 1.
+  double max_plane_point_ratio = 1.0;
   double plane_reach_m = 0.6;  ///< outer edge of the in-plane annulus, past the radius [m]
 
   // ---- Track-before-detect: a lower bar inside a confirmed track's gate --------------------
@@ -207,7 +209,8 @@ struct RingDetectorConfig {
   // detect()) needs less evidence of its own: the track already is. The tests that tell a ring
   // from a surface (tilt, radius, residual, hole, shell, height, free space, map) stay as they
   // are; only the amount of band seen is relaxed, which is what a ring seen nearly edge-on or
-  // at range lacks (one arc of its band, a few returns).
+  // at range lacks (one arc of its band, a few returns). Inside a gate the less demanding of
+  // each gated_* value and its ordinary counterpart applies.
   int gated_min_inliers = 4;            ///< min_inliers inside a prior's gate
   double gated_return_share = 0.2;      ///< min_return_share inside a prior's gate
   double gated_arc_share = 0.1;         ///< min_arc_share inside a prior's gate
