@@ -33,12 +33,19 @@
 ///     (all returns of the frame): rays through the hole must not end on a surface within
 ///     hole_front_m / hole_behind_m of the plane (a circle drawn on a wall, crate, pilaster),
 ///     and rays crossing the band's place must not return from behind it (a circle continued
-///     past a trunk or a wall's end); detections of one ring from two candidates are merged.
+///     past a trunk or a wall's end); the frame's returns in the circle's plane around it must
+///     not outnumber its inliers (a circle drawn on a wall seen obliquely: the wall's scan
+///     curves continue past it); detections of one ring from two candidates are merged.
+///  8. track-before-detect (optional `priors`, a confirmed track's gates): circles centred
+///     inside a gate need less of the band (the gated_* bar: fewer inliers, a longer empty
+///     arc, a smaller share of the model's returns), the prediction is a circle hypothesis of
+///     its own, and a moving track's trail on the map is not held against it; every test that
+///     tells a ring from a surface stays. Tentative tracks get no gate.
 ///
 /// Measured on labelled simulator frames (tests/tracking/test_ring_detector_labels.cpp, the
-/// flight stack's configuration, full frames): precision 100 % in maze and outdoor, nothing on
-/// target-free frames; recall 74.5 % (maze) and 73.2 % (outdoor) over the frames where the
-/// model expects the ring to be detectable.
+/// flight stack's configuration, full frames, no priors): precision 99.2 % (maze) and 100 %
+/// (outdoor), nothing on target-free frames; recall 76.4 % (maze) and 70.7 % (outdoor) over the
+/// frames where the model expects the ring to be detectable.
 ///
 /// Why (per-frame diagnosis on the simulator's MID360 scans, benchmarks/RESULTS.md): a 0.1 s
 /// frame puts 12–40 returns on the ring at 4–5 m, in fragments up to a diameter apart; in the
