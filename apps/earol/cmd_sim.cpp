@@ -30,6 +30,7 @@ nlohmann::json summary_json(const FlightStackConfig& cfg, const FlightSummary& s
   j["controller"] = cfg.controller;
   j["yaw_mode"] = cfg.yaw_mode;
   j["yaw_fov_occlusion"] = cfg.yaw_fov_occlusion;
+  j["yaw_oracle"] = cfg.yaw_oracle;
   j["estimator"] = cfg.estimator;
   j["goal_in_known_free"] = cfg.goal_in_known_free;
   j["success"] = s.success;
@@ -206,6 +207,9 @@ void add_sim_command(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--yaw", cfg->yaw_mode, "perception | differential | face_target")->capture_default_str();
   cmd->add_flag("--yaw-occlusion", cfg->yaw_fov_occlusion,
                 "perception yaw: the FOV entropy counts cells only up to the nearest occupied one");
+  cmd->add_flag("--yaw-oracle", cfg->yaw_oracle,
+                "perception yaw on a fixed route: score the true expected gain of the observable cells "
+                "(an upper bound; it knows the world)");
   cmd->add_option("--estimator", cfg->estimator, "lio | truth (truth: debugging only)")->capture_default_str();
   cmd->add_option("--speed", cfg->cruise_speed_mps, "planner v_max [m/s]")->capture_default_str();
   cmd->add_option("--max-time", cfg->max_time_s, "simulated time limit [s]")->capture_default_str();

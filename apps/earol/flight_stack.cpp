@@ -32,6 +32,7 @@
 #include "earol/traj/front_end.hpp"
 #include "earol/traj/optimizer.hpp"
 #include "earol/yaw/mount_entropy_source.hpp"
+#include "earol/yaw/mount_point_source.hpp"
 #include "earol/yaw/tracking_metrics.hpp"
 #include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
@@ -679,6 +680,59 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     summary.entropy_observable_cells = static_cast<long>(observable.size());
     goal_index = goals.size() - 1;  // the route passes the inner goals by itself
   }
+  // Exploration upper bound (FlightStackConfig::yaw_oracle): the yaw planner scores, through
+  // the mount's field of view, the entropy one more scan would remove from each observable cell
+  // of the metric's grid that is in the true line of sight of the route point nearest to the
+  // layer's position: H(l) − H(l + δ), δ the hit or miss update of the cell's true state,
+  // times the chance that a scan's rays cross a 0.2 m cell at range R, min(1, (6 m / R)²).
+  std::vector<Eigen::Vector3d> oracle_route;          // route samples every 0.5 m
+  std::vector<std::vector<int>> oracle_sight;         // per sample: observable cells in sight
+  std::vector<unsigned char> oracle_occupied;         // per observable cell: truly occupied
+  std::unique_ptr<yaw::MountPointSource> oracle_source;
+  if (cfg.yaw_oracle && cfg.fixed_route && !observable.empty()) {
+    for (double tt = 0.0; tt <= fixed_route->duration() + 0.1; tt += 0.1) {
+      const Eigen::Vector3d p = fixed_route->position(std::min(tt, fixed_route->duration()));
+      if (oracle_route.empty() || (p - oracle_route.back()).norm() >= 0.5) oracle_route.push_back(p);
+    }
+    const double half_diag = 0.5 * std::sqrt(3.0) * global_grid.resolution();
+    const double lidar_z = T_body_lidar.translation().z();
+    for (const Eigen::Vector3i& c : observable)
+      oracle_occupied.push_back(static_world.distance(global_grid.cell_center(c)) < 0.5 * global_grid.resolution());
+    double max_sum = 0.0;
+    const double unknown_gain = 1.0 - mapping::binary_entropy_bits(1.0 / (1.0 + std::exp(-global_grid.log_odds_miss())));
+    for (const Eigen::Vector3d& p : oracle_route) {
+      const Eigen::Vector3d sensor = p + Eigen::Vector3d(0.0, 0.0, lidar_z);
+      std::vector<int>& list = oracle_sight.emplace_back();
+      double sum = 0.0;
+      for (std::size_t k = 0; k < observable.size(); ++k) {
+        const Eigen::Vector3d x = global_grid.cell_center(observable[k]);
+        const double r = (x - sensor).norm();
+        if (r > vehicle.lidar.max_range_m || !static_world.line_of_sight(sensor, x, half_diag)) continue;
+        list.push_back(static_cast<int>(k));
+        sum += std::min(1.0, earol::square(6.0 / std::max(r, 1e-3))) * unknown_gain;
+      }
+      max_sum = std::max(max_sum, sum);
+    }
+    auto entropy_of = [](double l) { return mapping::binary_entropy_bits(1.0 / (1.0 + std::exp(-l))); };
+    const double l_lo = global_grid.log_odds_min(), l_hi = global_grid.log_odds_max();
+    const float l_hit = global_grid.log_odds_hit(), l_miss = global_grid.log_odds_miss();
+    auto supplier = [&, entropy_of, l_lo, l_hi, l_hit, l_miss](const Eigen::Vector3d& p_body,
+                                                               std::vector<yaw::WeightedPoint>& out) {
+      std::size_t best = 0;
+      for (std::size_t s = 1; s < oracle_route.size(); ++s)
+        if ((oracle_route[s] - p_body).squaredNorm() < (oracle_route[best] - p_body).squaredNorm()) best = s;
+      for (const int k : oracle_sight[best]) {
+        const Eigen::Vector3i& c = observable[static_cast<std::size_t>(k)];
+        const double p = std::clamp(global_grid.probability_at(c), 1e-9, 1.0 - 1e-9);
+        const double l = std::log(p / (1.0 - p));
+        const double l_next = std::clamp(l + (oracle_occupied[static_cast<std::size_t>(k)] ? l_hit : l_miss), l_lo, l_hi);
+        const Eigen::Vector3d x = global_grid.cell_center(c);
+        const double r = (x - p_body).norm();
+        out.push_back({x, std::min(1.0, earol::square(6.0 / std::max(r, 1e-3))) * (entropy_of(l) - entropy_of(l_next))});
+      }
+    };
+    oracle_source = std::make_unique<yaw::MountPointSource>(mount_visibility, supplier, std::max(max_sum, 1e-6), yaw_cfg);
+  }
   auto observable_entropy = [&]() {
     double bits = 0.0;
     for (const Eigen::Vector3i& c : observable) bits += mapping::binary_entropy_bits(global_grid.probability_at(c));
@@ -1219,7 +1273,9 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
           req.yaw_rad = yaw_est;
           req.yaw_rate_rads = estimate.omega_body.z();
           req.target = target_estimate.tracked ? &target_estimate : nullptr;  // age-checked by the planner
-          req.entropy = &entropy_source;
+          if (oracle_source) oracle_source->invalidate();  // the grid changes between plans
+          req.entropy = oracle_source ? static_cast<const yaw::SectorEntropySource*>(oracle_source.get())
+                                      : &entropy_source;
           req.visibility = &mount_visibility;
           yaw_planner.plan(req, yaw_plan);
           if (yaw_plan.usable()) {

@@ -30,6 +30,10 @@ struct FlightStackConfig {
   std::string controller = "nmpc";   ///< nmpc | geometric
   std::string yaw_mode = "perception";  ///< perception | differential
   bool yaw_fov_occlusion = false;        ///< yaw::Config::fov_occlusion (the FOV entropy's depth buffer)
+  /// Fixed route, perception yaw only: the exploration term scores the expected gain of the
+  /// bench's observable cells in the true line of sight (an upper bound for experiments; it
+  /// knows the world).
+  bool yaw_oracle = false;
   std::string estimator = "lio";     ///< lio | truth (truth: debugging only, reported)
   double cruise_speed_mps = 1.0;     ///< planner's v_max [m/s]
   /// The local goal stops short of the first space along the route that is neither observed
