@@ -23,6 +23,12 @@ double entropy_of_log_odds(double l) {
 }
 }  // namespace
 
+double information_gain(double l, double l_hit, double l_miss, double l_min, double l_max) {
+  const double p = 1.0 / (1.0 + std::exp(-l));
+  return entropy_of_log_odds(l) - p * entropy_of_log_odds(std::clamp(l + l_hit, l_min, l_max)) -
+         (1.0 - p) * entropy_of_log_odds(std::clamp(l + l_miss, l_min, l_max));
+}
+
 MountEntropySource::MountEntropySource(const mapping::OccupancyGrid& grid,
                                        const MountVisibility& visibility,
                                        const mapping::EntropyMapConfig& box, const Config& config)
@@ -93,20 +99,43 @@ MountEntropySource::MountEntropySource(const mapping::OccupancyGrid& grid,
   entropy_lut_.resize(kEntropyLutSize + 1);
   for (int m = 0; m <= kEntropyLutSize; ++m)
     entropy_lut_[m] = static_cast<float>(entropy_of_log_odds(m / entropy_lut_scale_));
+  // Expected information gain of one more observation over signed log-odds (hit and miss
+  // updates differ, so it is not symmetric), with the grid's clamps.
+  gain_ = config.fov_information_gain;
+  if (gain_) {
+    const double l_lo = grid.log_odds_min(), l_hi = grid.log_odds_max();
+    gain_lut_lo_ = l_lo - 1.0;
+    gain_lut_scale_ = (kEntropyLutSize - 1) / (l_hi - l_lo + 2.0);
+    gain_lut_.resize(kEntropyLutSize + 1);
+    for (int m = 0; m <= kEntropyLutSize; ++m)
+      gain_lut_[m] = static_cast<float>(
+          information_gain(gain_lut_lo_ + m / gain_lut_scale_, grid.log_odds_hit(),
+                           grid.log_odds_miss(), l_lo, l_hi));
+    unknown_value_ = information_gain(0.0, grid.log_odds_hit(), grid.log_odds_miss(), l_lo, l_hi);
+  }
 
   histogram_.assign(static_cast<std::size_t>(azimuth_bins_) * elevation_bins_, 0.0);
   prefix_.assign(static_cast<std::size_t>(azimuth_bins_) * (elevation_bins_ + 1), 0.0);
 
   // Normaliser: a fully unknown box, the best yaw (at a generic sub-cell offset: at a cell
   // centre the box's faces would pass through cell centres).
+  // Without the height limits: they cut the box differently at every altitude.
   build_histogram(Eigen::Vector3d(0.31, 0.42, 0.13) * res, true);
   max_bits_ = 0.0;
   for (int k = 0; k < 2 * kBandSamples; ++k)
     max_bits_ = std::max(max_bits_, sum_in_band(-kPi + k * (kPi / kBandSamples)));
   histogram_valid_ = false;
+  z_min_m_ = config.fov_z_min_m;
+  z_max_m_ = config.fov_z_max_m;
 }
 
 double MountEntropySource::cell_entropy_from_log_odds(float l) const {
+  if (gain_) {
+    const double x = std::clamp((static_cast<double>(l) - gain_lut_lo_) * gain_lut_scale_, 0.0,
+                                static_cast<double>(kEntropyLutSize - 1));
+    const int m = static_cast<int>(x);
+    return gain_lut_[m] + (x - m) * (gain_lut_[m + 1] - gain_lut_[m]);
+  }
   const double x = std::min(std::abs(static_cast<double>(l)) * entropy_lut_scale_,
                             static_cast<double>(kEntropyLutSize - 1));
   const int m = static_cast<int>(x);
@@ -126,7 +155,7 @@ void MountEntropySource::refresh_cell_entropy() const {
         const float h = grid_.observed_local(lx, ly, lz)
                             ? static_cast<float>(cell_entropy_from_log_odds(
                                   grid_.log_odds_local(lx, ly, lz)))
-                            : 1.0f;  // unknown: p = 0.5
+                            : static_cast<float>(unknown_value_);  // unknown: p = 0.5
         cell_entropy_[(static_cast<std::size_t>(ly) * n.x() + lx) * n.z() + lz] = h;
       }
     }
@@ -161,6 +190,9 @@ void MountEntropySource::build_histogram(const Eigen::Vector3d& p_world, bool al
   const Eigen::Vector3i wmin = grid_.window_min_index();
   const Eigen::Vector3i n = grid_.size_cells();
   const double min_d2 = square(box_.min_distance_m);
+  // Config::fov_z_min_m / fov_z_max_m: the box's heights whose cell centres count.
+  const int k_count_lo = static_cast<int>(std::max(-1e8, std::ceil(z_min_m_ / res - 0.5))) - lo.z();
+  const int k_count_hi = static_cast<int>(std::min(1e8, std::floor(z_max_m_ / res - 0.5))) - lo.z();
   const double s_limit = static_cast<double>(kWeightLutSize - 1);
 
   // Occlusion: the depth buffer of the occupied cells (their angular footprints), first.
@@ -217,9 +249,10 @@ void MountEntropySource::build_histogram(const Eigen::Vector3d& p_world, bool al
               : nullptr;
       // Only the heights whose elevation can fall in the histogram.
       const double rh = rh2 * inv_rh;
-      const int k0 = std::max(0, static_cast<int>(std::ceil((c_z + tan_lo_ * rh) / res - 0.5)) - lo.z());
-      const int k1 =
-          std::min(nz_box - 1, static_cast<int>(std::floor((c_z + tan_hi_ * rh) / res - 0.5)) - lo.z());
+      const int k0 = std::max(
+          {0, k_count_lo, static_cast<int>(std::ceil((c_z + tan_lo_ * rh) / res - 0.5)) - lo.z()});
+      const int k1 = std::min(
+          {nz_box - 1, k_count_hi, static_cast<int>(std::floor((c_z + tan_hi_ * rh) / res - 0.5)) - lo.z()});
       for (int k = k0; k <= k1; ++k) {
         const double dz = dz_view_[k];
         const double r2_view = rh2 + dz * dz;
@@ -235,7 +268,7 @@ void MountEntropySource::build_histogram(const Eigen::Vector3d& p_world, bool al
         const int m = static_cast<int>(x);
         const double w = weight_lut_[m] + (x - m) * (weight_lut_[m + 1] - weight_lut_[m]);
         const int lz = lo.z() + k - wmin.z();
-        const double h = column_h != nullptr && lz >= 0 && lz < n.z() ? column_h[lz] : 1.0;
+        const double h = column_h != nullptr && lz >= 0 && lz < n.z() ? column_h[lz] : unknown_value_;
         column_hist[b] += w * h;  // EAROL Eq. (H_i)
       }
     }

@@ -98,6 +98,9 @@ std::string Config::problem() const {
     out << "yaw.fov_azimuth_bins must be in [36, 3600], got " << fov_azimuth_bins;
   } else if (!(fov_elevation_bin_deg > 0.0 && fov_elevation_bin_deg <= 10.0)) {
     out << "yaw.fov_elevation_bin_deg must be in (0, 10], got " << fov_elevation_bin_deg;
+  } else if (!(fov_z_min_m < fov_z_max_m)) {
+    out << "yaw.fov_z_min_m must be below yaw.fov_z_max_m, got " << fov_z_min_m << " and "
+        << fov_z_max_m;
   } else if (max_step_rad() < 2.0 * kPi / yaw_count() - 1e-12) {
     out << "yaw: (2/3) * max_yaw_rate_rads * layer_dt_s = " << max_step_rad()
         << " rad is below the yaw resolution " << yaw_resolution_deg

@@ -54,6 +54,11 @@
 
 namespace earol::yaw {
 
+/// Expected entropy reduction [bit] of one more observation of a cell with log-odds l, hit
+/// with probability p = σ(l): H(l) − p·H(l + l_hit) − (1 − p)·H(l + l_miss), the updated
+/// log-odds clamped to [l_min, l_max] (Config::fov_information_gain).
+double information_gain(double l, double l_hit, double l_miss, double l_min, double l_max);
+
 class MountEntropySource final : public SectorEntropySource {
  public:
   /// `box` gives the local box, λ (attenuation_per_m) and min_distance_m (as the entropy map
@@ -95,6 +100,11 @@ class MountEntropySource final : public SectorEntropySource {
   double max_range2_m2_ = 0.0;
   double max_bits_ = 0.0;
   bool occlusion_ = false;
+  bool gain_ = false;            ///< Config::fov_information_gain
+  double unknown_value_ = 1.0;   ///< value of an unknown cell: H = 1 bit, or its expected gain
+  double z_min_m_ = -1e9, z_max_m_ = 1e9;  ///< Config::fov_z_min_m / fov_z_max_m
+  std::vector<float> gain_lut_;  ///< expected gain over signed log-odds
+  double gain_lut_lo_ = 0.0, gain_lut_scale_ = 0.0;
 
   // Tables built at construction.
   std::vector<double> band_lo_bins_;  ///< per body-azimuth sample: band's lower edge [bins]

@@ -82,6 +82,16 @@ struct Config {
   /// in its direction bin (a depth buffer of the occupied cells' angular footprints). Off: every
   /// cell in the field of view counts, also behind walls.
   bool fov_occlusion = false;
+  /// World heights of the cells the FOV entropy counts [m]: cells outside never count (below
+  /// the ground and above the mapped ceiling no yaw can observe anything, and their unknown
+  /// cells would otherwise keep their 1 bit and their pull on the yaw for ever).
+  double fov_z_min_m = -1e9;
+  double fov_z_max_m = 1e9;
+  /// Score a cell by the expected information gain of observing it once more,
+  /// H(l) − [p·H(l + l_hit) + (1 − p)·H(l + l_miss)] with p = σ(l) and the grid's update and
+  /// clamps, instead of its entropy H(l): a cell seen often enough no longer attracts the yaw
+  /// merely because its clamped log-odds leave some entropy.
+  bool fov_information_gain = false;
 
   /// Node cost of a view-constraint violation in the softened fallback search: more than any
   /// path's other costs over the horizon (≤ L·(α + β + γπ²)), so the fallback first minimises
