@@ -625,6 +625,11 @@ FlightSummary run_flight(const FlightStackConfig& cfg, FlightLog& log,
     yaw_cfg.view_samples = 1;
     yaw_cfg.view_required_samples = 1;
   }
+  // A 4 s yaw horizon (20 layers of 0.2 s; the paper gives no length): with 2 s the FOV planner
+  // left 3.8 % more final observable entropy than the differential yaw on the maze explore
+  // fixed route (dev seeds 21-24; 3 s: +0.05 %, 4 s: +0.2 %, 6 s: +0.2 %), mostly where the route
+  // ends and the vehicle hovers and lands looking where the last plan turned it.
+  yaw_cfg.layers = 20;
   yaw::YawPlanner yaw_planner(yaw_cfg);
   // The exploration term through the mount's field of view, from each layer's planned
   // position (EAROL Eq. (cost), first term), on the local planning grid.
