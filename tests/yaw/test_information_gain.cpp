@@ -44,9 +44,9 @@ TEST(InformationGain, EqualsTheExpectationOverTheGridsOwnUpdates) {
     em::OccupancyGrid after_hit = grid, after_miss = grid;
     after_hit.insert_scan(origin, hit);
     after_miss.insert_scan(origin, miss);
-    const double expected =
-        em::binary_entropy_bits(p) - p * em::binary_entropy_bits(after_hit.probability_at(idx)) -
-        (1.0 - p) * em::binary_entropy_bits(after_miss.probability_at(idx));
+    const double expected = em::binary_entropy_bits(p) -
+                            p * em::binary_entropy_bits(after_hit.probability_at(idx)) -
+                            (1.0 - p) * em::binary_entropy_bits(after_miss.probability_at(idx));
     EXPECT_NEAR(information_gain(l, grid.log_odds_hit(), grid.log_odds_miss(), grid.log_odds_min(),
                                  grid.log_odds_max()),
                 expected, 1e-5)
@@ -87,8 +87,9 @@ double brute_force_gain(const em::OccupancyGrid& grid, const MountVisibility& vi
         const Eigen::Vector3i idx(i, j, k);
         const Eigen::Vector3d d = grid.cell_center(idx) - p;
         if (!vis.is_visible(d, yaw)) continue;
-        const double g = grid.state_at(idx) == em::CellState::kUnknown ? gain(0.0)
-                                                                        : gain(log_odds_at(grid, idx));
+        const double g = grid.state_at(idx) == em::CellState::kUnknown
+                             ? gain(0.0)
+                             : gain(log_odds_at(grid, idx));
         sum += std::exp(-box.attenuation_per_m * d.norm()) * g;
       }
   }
@@ -107,7 +108,8 @@ TEST(MountEntropySource, GainAndHeightLimitsMatchBruteForce) {
   for (int k = lo.z(); k <= hi.z(); ++k)
     for (int j = lo.y(); j <= hi.y(); ++j)
       for (int i = lo.x(); i <= hi.x(); ++i)
-        if (u(rng) < 0.5) grid.set_cell(Eigen::Vector3i(i, j, k), static_cast<em::CellState>(state(rng)));
+        if (u(rng) < 0.5)
+          grid.set_cell(Eigen::Vector3i(i, j, k), static_cast<em::CellState>(state(rng)));
   std::vector<Eigen::Vector3d> pts;
   for (int n = 0; n < 3000; ++n) {
     const double a = 2.0 * kPi * u(rng);
@@ -123,7 +125,8 @@ TEST(MountEntropySource, GainAndHeightLimitsMatchBruteForce) {
   cfg.fov_z_max_m = 2.0;
   const MountEntropySource source(grid, vis, box, cfg), plain(grid, vis, box);
   double worst = 0.0;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.03, -0.04, 1.0), Eigen::Vector3d(1.27, 0.61, 1.52)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.03, -0.04, 1.0), Eigen::Vector3d(1.27, 0.61, 1.52)}) {
     for (int y = 0; y < 12; ++y) {
       const double yaw = -kPi + 0.2 + y * 2.0 * kPi / 12;
       const double ref = brute_force_gain(grid, vis, box, p, yaw, cfg.fov_z_min_m, cfg.fov_z_max_m);

@@ -48,9 +48,9 @@ TEST(MountPointSource, MatchesBruteForceWithinBinningTolerance) {
       1.0);
   double worst_rel = 0.0, sum_rel = 0.0;
   int n = 0;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.03, -0.04, 1.0),
-                                   Eigen::Vector3d(1.27, 0.61, 1.52),
-                                   Eigen::Vector3d(-3.5, 2.2, 0.8)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.03, -0.04, 1.0), Eigen::Vector3d(1.27, 0.61, 1.52),
+        Eigen::Vector3d(-3.5, 2.2, 0.8)}) {
     std::vector<double> fast(24);
     source.sector_entropies(p, -kPi + 0.1, 2.0 * kPi / 24, 24, fast.data());
     for (int y = 0; y < 24; ++y) {
@@ -80,7 +80,10 @@ TEST(MountPointSource, AheadAtAltitudeOnlyTheForwardYawsSee) {
   const Eigen::Vector3d p(0.0, 0.0, 1.0);
   const Eigen::Vector3d x = p + Eigen::Vector3d(5.0, 0.0, vis.T_body_lidar().translation().z());
   const MountPointSource source(
-      vis, [&](const Eigen::Vector3d&, std::vector<WeightedPoint>& out) { out.push_back({x, 2.0}); },
+      vis,
+      [&](const Eigen::Vector3d&, std::vector<WeightedPoint>& out) {
+        out.push_back({x, 2.0});
+      },
       2.0);
   EXPECT_NEAR(source.sector_entropy(p, 0.0), 2.0, 1e-9);
   EXPECT_NEAR(source.sector_entropy(p, kPi), 0.0, 1e-9);

@@ -61,7 +61,8 @@ void MountPointSource::build_histogram(const Eigen::Vector3d& p_world) const {
   points_.clear();
   supplier_(p_world, points_);
   const Eigen::Vector3d c = p_world + Eigen::Vector3d(0.0, 0.0, lidar_z_m_);
-  const double r_min2 = square(visibility_.min_range_m()), r_max2 = square(visibility_.max_range_m());
+  const double r_min2 = square(visibility_.min_range_m()),
+               r_max2 = square(visibility_.max_range_m());
   for (const WeightedPoint& q : points_) {
     const Eigen::Vector3d d = q.p_world - c;
     const double r2 = d.squaredNorm();
