@@ -2,7 +2,7 @@
 # entropy map (entropy_map_source.hpp) is header-only; earol::yaw links earol::mapping so that
 # including it just works.
 set(_yaw_sources src/layered_graph.cpp src/yaw_spline.cpp src/visibility.cpp src/yaw_planner.cpp
-                 src/mount_point_source.cpp)
+                 src/mount_point_source.cpp src/fov_band.cpp)
 if(TARGET earol::mapping)
   set(_yaw_deps earol::core earol::mapping)
   set(_yaw_earol_deps core mapping)

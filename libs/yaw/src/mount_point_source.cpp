@@ -8,10 +8,6 @@
 #include "earol/yaw/angles.hpp"
 
 namespace earol::yaw {
-namespace {
-constexpr int kBandSamples = 360;  ///< body azimuths at which the band is tabulated (1°)
-constexpr double kEmptyBand = 1e9;
-}  // namespace
 
 MountPointSource::MountPointSource(const MountVisibility& visibility, PointSupplier supplier,
                                    double max_sum, const Config& config)
@@ -26,31 +22,9 @@ MountPointSource::MountPointSource(const MountVisibility& visibility, PointSuppl
   elevation_bin_rad_ = deg_to_rad(config.fov_elevation_bin_deg);
   lidar_z_m_ = visibility.T_body_lidar().translation().z();
 
-  band_step_rad_ = 2.0 * kPi / kBandSamples;
-  std::vector<double> lo(kBandSamples), hi(kBandSamples);
-  std::vector<bool> seen(kBandSamples);
-  double el_lo = kPi, el_hi = -kPi;
-  for (int m = 0; m < kBandSamples; ++m) {
-    double a = 0.0, b = 0.0;
-    seen[m] = visibility.body_elevation_band(-kPi + m * band_step_rad_, a, b);
-    lo[m] = a;
-    hi[m] = b;
-    if (seen[m]) {
-      el_lo = std::min(el_lo, a);
-      el_hi = std::max(el_hi, b);
-    }
-  }
-  EAROL_CHECK(el_lo < el_hi, "MountPointSource: the mount sees no elevation at any azimuth");
-  elevation_min_rad_ = std::max(el_lo - elevation_bin_rad_, deg_to_rad(-89.0));
-  const double el_max = std::min(el_hi + elevation_bin_rad_, deg_to_rad(89.0));
-  elevation_bins_ =
-      std::max(1, static_cast<int>(std::ceil((el_max - elevation_min_rad_) / elevation_bin_rad_)));
-  band_lo_bins_.resize(kBandSamples);
-  band_hi_bins_.resize(kBandSamples);
-  for (int m = 0; m < kBandSamples; ++m) {
-    band_lo_bins_[m] = seen[m] ? (lo[m] - elevation_min_rad_) / elevation_bin_rad_ : kEmptyBand;
-    band_hi_bins_[m] = seen[m] ? (hi[m] - elevation_min_rad_) / elevation_bin_rad_ : -kEmptyBand;
-  }
+  band_ = make_fov_band(visibility, elevation_bin_rad_, "MountPointSource");
+  elevation_min_rad_ = band_.elevation_min_rad;
+  elevation_bins_ = band_.elevation_bins;
   histogram_.assign(static_cast<std::size_t>(azimuth_bins_) * elevation_bins_, 0.0);
   prefix_.assign(static_cast<std::size_t>(azimuth_bins_) * (elevation_bins_ + 1), 0.0);
 }
@@ -87,35 +61,7 @@ void MountPointSource::build_histogram(const Eigen::Vector3d& p_world) const {
 }
 
 double MountPointSource::sum_in_band(double yaw_rad) const {
-  const int E = elevation_bins_;
-  auto integral = [&](int a, double u) {  // column a from its bottom up to u bins (linear share)
-    if (u <= 0.0) return 0.0;
-    const double* pre = prefix_.data() + static_cast<std::size_t>(a) * (E + 1);
-    if (u >= E) return pre[E];
-    const int b = static_cast<int>(u);
-    return pre[b] + (u - b) * (pre[b + 1] - pre[b]);
-  };
-  const double step = azimuth_bin_rad_ / band_step_rad_;
-  double x = (0.5 * azimuth_bin_rad_ - yaw_rad) / band_step_rad_;  // bin 0's body azimuth + π
-  x -= kBandSamples * std::floor(x / kBandSamples);
-  double sum = 0.0;
-  for (int a = 0; a < azimuth_bins_; ++a, x += step) {
-    if (x >= kBandSamples) x -= kBandSamples;
-    int m0 = std::min(static_cast<int>(x), kBandSamples - 1);
-    const double f = x - m0;
-    const int m1 = m0 + 1 == kBandSamples ? 0 : m0 + 1;
-    double u_lo, u_hi;
-    if (band_hi_bins_[m0] < band_lo_bins_[m0] || band_hi_bins_[m1] < band_lo_bins_[m1]) {
-      const int m = f < 0.5 ? m0 : m1;  // next to an azimuth that sees nothing: nearest sample
-      u_lo = band_lo_bins_[m];
-      u_hi = band_hi_bins_[m];
-    } else {
-      u_lo = band_lo_bins_[m0] + f * (band_lo_bins_[m1] - band_lo_bins_[m0]);
-      u_hi = band_hi_bins_[m0] + f * (band_hi_bins_[m1] - band_hi_bins_[m0]);
-    }
-    if (u_hi > u_lo) sum += integral(a, u_hi) - integral(a, u_lo);
-  }
-  return sum;
+  return yaw::sum_in_band(band_, prefix_, azimuth_bins_, azimuth_bin_rad_, yaw_rad);
 }
 
 double MountPointSource::sector_entropy(const Eigen::Vector3d& p_world, double yaw_rad) const {

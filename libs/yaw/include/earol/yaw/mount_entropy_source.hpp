@@ -48,6 +48,7 @@
 
 #include "earol/mapping/entropy_map.hpp"
 #include "earol/mapping/occupancy_grid.hpp"
+#include "earol/yaw/fov_band.hpp"
 #include "earol/yaw/entropy_source.hpp"
 #include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
@@ -107,9 +108,7 @@ class MountEntropySource final : public SectorEntropySource {
   double gain_lut_lo_ = 0.0, gain_lut_scale_ = 0.0;
 
   // Tables built at construction.
-  std::vector<double> band_lo_bins_;  ///< per body-azimuth sample: band's lower edge [bins]
-  std::vector<double> band_hi_bins_;  ///< upper edge [bins]; hi < lo where nothing is seen
-  double band_step_rad_ = 0.0;
+  FovBand band_;  ///< the mount's band per body azimuth, in elevation bins
   std::vector<float> entropy_lut_;    ///< H over |log-odds| ∈ [0, lut_max]
   double entropy_lut_scale_ = 0.0;    ///< samples per unit log-odds
   std::vector<float> weight_lut_;     ///< e^{−λ√s} over s = R² ∈ [0, weight_lut_max]

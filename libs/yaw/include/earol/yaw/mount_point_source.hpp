@@ -24,6 +24,7 @@
 #include <functional>
 #include <vector>
 
+#include "earol/yaw/fov_band.hpp"
 #include "earol/yaw/entropy_source.hpp"
 #include "earol/yaw/visibility.hpp"
 #include "earol/yaw/yaw_planner.hpp"
@@ -70,8 +71,7 @@ class MountPointSource final : public SectorEntropySource {
   double elevation_min_rad_ = 0.0;
   int elevation_bins_ = 0;
   double lidar_z_m_ = 0.0;
-  std::vector<double> band_lo_bins_, band_hi_bins_;  ///< per 1° of body azimuth; hi < lo: none
-  double band_step_rad_ = 0.0;
+  FovBand band_;  ///< the mount's band per body azimuth, in elevation bins
 
   mutable std::vector<WeightedPoint> points_;
   mutable std::vector<double> histogram_;  ///< azimuth-major, elevation_bins_ per azimuth
