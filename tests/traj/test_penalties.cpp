@@ -2,7 +2,9 @@
 // smoothing against its own definition.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include "earol/traj/cost.hpp"
 #include "earol/traj/penalties.hpp"
@@ -225,25 +227,71 @@ TEST(PrimitiveField, DistanceGradientMatchesFiniteDifferences) {
   b.min_corner = Eigen::Vector3d(4, 0, 0);
   b.max_corner = Eigen::Vector3d(5, 3, 2);
   field.add(b);
+  // Points around each primitive (inflated by 0.8 m), so that interiors, faces, edges and
+  // corners of both are sampled, plus points anywhere in the scene.
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 6.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  auto in = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    return Eigen::Vector3d(lo.x() + (hi.x() - lo.x()) * u01(rng),
+                           lo.y() + (hi.y() - lo.y()) * u01(rng),
+                           lo.z() + (hi.z() - lo.z()) * u01(rng));
+  };
+  const Eigen::Vector3d inflate = Eigen::Vector3d::Constant(0.8);
+  std::vector<Eigen::Vector3d> points;
   for (int k = 0; k < 200; ++k) {
-    const Eigen::Vector3d p(u(rng), u(rng), 0.5 * u(rng));
+    points.push_back(in(b.min_corner - inflate, b.max_corner + inflate));
+    points.push_back(in(Eigen::Vector3d(0.5, 1.5, 0.0) - inflate,
+                        Eigen::Vector3d(1.5, 2.5, 2.0) + inflate));
+    points.push_back(in(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(6, 6, 3)));
+  }
+  // The field is only piecewise smooth (medial surfaces inside each primitive and between
+  // them): a point whose one-sided differences disagree lies on a kink and has no gradient.
+  const double h = 1e-6;
+  int checked = 0, kinks = 0, inside_box = 0, box_edge_or_corner = 0, inside_cylinder = 0,
+      cylinder_rim = 0;
+  for (const Eigen::Vector3d& p : points) {
     Eigen::Vector3d g;
     const double d = field.distance(p, &g);
-    Eigen::Vector3d n;
+    EXPECT_EQ(field.distance(p), d);
+    Eigen::Vector3d n, forward, backward;
     for (int a = 0; a < 3; ++a) {
       Eigen::Vector3d pp = p, pm = p;
-      pp(a) += 1e-7;
-      pm(a) -= 1e-7;
-      n(a) = (field.distance(pp) - field.distance(pm)) / 2e-7;
+      pp(a) += h;
+      pm(a) -= h;
+      forward(a) = (field.distance(pp) - d) / h;
+      backward(a) = (d - field.distance(pm)) / h;
+      n(a) = (field.distance(pp) - field.distance(pm)) / (2 * h);
     }
-    // Away from kinks (equidistant points) the gradient is exact and unit length.
-    if ((g - n).norm() < 1e-3) {
-      EXPECT_NEAR(g.norm(), 1.0, 1e-9);
+    if ((forward - backward).norm() > 1e-3) {
+      ++kinks;
+      continue;
     }
-    EXPECT_LE(std::abs(field.distance(p) - d), 0.0);
+    ++checked;
+    EXPECT_LT((g - n).norm(), 1e-6) << "p = " << p.transpose() << "\n  g = " << g.transpose()
+                                    << "\n fd = " << n.transpose();
+    EXPECT_NEAR(g.norm(), 1.0, 1e-9) << "p = " << p.transpose();
+    // Which part of which primitive is nearest (from the primitives' own distances).
+    const double d_box = box_distance(b, p, nullptr);
+    const double d_cyl = cylinder_distance(c, p, nullptr);
+    const Eigen::Vector3d q = (p - 0.5 * (b.min_corner + b.max_corner)).cwiseAbs() -
+                              0.5 * (b.max_corner - b.min_corner);
+    const double dr = (p.head<2>() - c.center_xy).norm() - c.radius_m;
+    const double dz = std::abs(p.z() - 1.0) - 1.0;
+    if (d_box < d_cyl) {
+      if (d < 0.0) ++inside_box;
+      if ((q.array() > 0.0).count() >= 2) ++box_edge_or_corner;
+    } else {
+      if (d < 0.0) ++inside_cylinder;
+      if (dr > 0.0 && dz > 0.0) ++cylinder_rim;
+    }
   }
+  // Kinks are a measure-zero set: a 2 µm stencil straddles one for almost no random point.
+  EXPECT_LE(kinks, 3);
+  EXPECT_GE(checked, 590);
+  EXPECT_GE(inside_box, 20);
+  EXPECT_GE(box_edge_or_corner, 50);
+  EXPECT_GE(inside_cylinder, 10);
+  EXPECT_GE(cylinder_rim, 20);
   EXPECT_NEAR(field.distance(Eigen::Vector3d(1.0, 2.0, 1.0)), -0.5, 1e-12);
   EXPECT_NEAR(field.distance(Eigen::Vector3d(1.0, 3.0, 1.0)), 0.5, 1e-12);
   EXPECT_NEAR(field.distance(Eigen::Vector3d(1.0, 2.0, 3.0)), 1.0, 1e-12);
