@@ -4,7 +4,9 @@
 // and the geometric controller's feed-forward at zero error.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <vector>
 
 #include "earol/core/so3.hpp"
 #include "earol/nmpc/geometric_controller.hpp"
@@ -76,15 +78,42 @@ TEST(NmpcSolver, EachIterationLowersTheCost) {
   const ReferenceHorizon ref = hold_horizon(Eigen::Vector3d(1.0, 0.0, 2.0), 0.0, 0.0, 0.05);
   const State x0 = make_state(Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d::Zero(),
                               Eigen::Quaterniond::Identity());
-  double previous = std::numeric_limits<double>::infinity();
+  // The cost of the cold start (the reference's feed-forward inputs, hover here) from the
+  // rollout itself: a solver that never takes a step returns exactly this.
+  std::array<Input, kHorizonSteps> u_cold;
+  for (int k = 0; k < kHorizonSteps; ++k) {
+    const FlatState fs = flat_state(ref.nodes[k], params);
+    u_cold[k] << fs.thrust_n, fs.body_rate_rads;
+  }
+  double initial = 0.0;
+  {
+    Config cfg;
+    cfg.max_iterations = 1;
+    NmpcSolver probe(cfg, pf);
+    probe.solve(x0, ref, params, Clock::now() + std::chrono::seconds(10));
+    initial = probe.rollout_cost(x0, u_cold, params);
+  }
+  ASSERT_TRUE(std::isfinite(initial));
+  ASSERT_GT(initial, 1.0);  // 0.5 m off in x and z: far from the optimum
+  std::vector<double> costs;
   for (int iters = 1; iters <= 5; ++iters) {
     Config cfg;
     cfg.max_iterations = iters;
     cfg.cost_tolerance = 0.0;
     NmpcSolver solver(cfg, pf);
     const auto r = solver.solve(x0, ref, params, Clock::now() + std::chrono::seconds(10));
-    EXPECT_LE(r.cost, previous) << iters << " iterations";
-    previous = r.cost;
+    EXPECT_EQ(r.iterations, iters);
+    // The returned cost is the cost of the returned inputs.
+    EXPECT_NEAR(solver.rollout_cost(x0, solver.predicted_inputs(), params), r.cost,
+                1e-9 * std::max(1.0, r.cost));
+    costs.push_back(r.cost);
+  }
+  // Each iteration lowers the cost (the line search accepts only strict descent; here by
+  // 3-30 % each), and five of them remove a substantial part of it.
+  EXPECT_LT(costs[0], 0.9 * initial) << "cold start " << initial;
+  EXPECT_LT(costs.back(), 0.5 * initial) << "cold start " << initial;
+  for (std::size_t i = 1; i < costs.size(); ++i) {
+    EXPECT_LT(costs[i], costs[i - 1]) << i + 1 << " iterations";
   }
 }
 
