@@ -2,6 +2,7 @@
 // holds), the dead zone, the yaw-rate limit, fallbacks, bad input and the baselines.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "earol/core/platform.hpp"
@@ -195,9 +196,22 @@ TEST(YawPlanner, AlphaOneTurnsToTheHighEntropySide) {
 }
 
 TEST(YawPlanner, GammaOneHoldsTheYaw) {
-  YawPlanner planner(weights(0.0, 0.0, 1.0));
+  // γ → 1 with a target and unknown space that pull the yaw away. The node costs are at most
+  // α + β per layer, so with α = β = ε turning saves at most 2ε·L = 2e-3 over the horizon,
+  // while the smallest turn (one 5° grid step) costs γ·(5°)² = 7.6e-3: the optimum holds the
+  // yaw, and only the energy term γE makes it so (with α = β = 0 every path would cost 0 and
+  // a planner without γE could hold by its tie-break).
+  const double eps = 3.5e-4;
+  Config cfg = weights(eps, eps, 1.0 - 2.0 * eps);
+  cfg.search = earol::yaw::SearchAlgorithm::kLayeredDp;  // same optimum, faster here
+  ASSERT_LT(2.0 * eps * cfg.layers, cfg.gamma * std::pow(deg_to_rad(cfg.yaw_resolution_deg), 2));
+  YawPlanner planner(cfg);
+  Config free_cfg = weights(0.5, 0.5, 0.0);
+  free_cfg.search = earol::yaw::SearchAlgorithm::kLayeredDp;
+  YawPlanner free_planner(free_cfg);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int pulled = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const Trajectory traj =
         constant_velocity(Eigen::Vector3d::Zero(), Eigen::Vector3d(u(rng), u(rng), 0), 5.0);
@@ -210,9 +224,19 @@ TEST(YawPlanner, GammaOneHoldsTheYaw) {
     req.target = &target;
     req.entropy = &map;
     const YawPlan plan = planner.plan(req);
+    ASSERT_EQ(plan.status, YawPlan::Status::kOk);
+    ASSERT_EQ(plan.layer_yaws_rad.size(), static_cast<std::size_t>(cfg.layers) + 1);
     for (double y : plan.layer_yaws_rad) EXPECT_NEAR(angle_diff(y, req.yaw_rad), 0.0, 1e-9);
-    EXPECT_NEAR(plan.cost, 0.0, 1e-12);
+    EXPECT_LE(plan.cost, 2.0 * eps * cfg.layers);
+    // The same scene without γE turns away from the current yaw.
+    const YawPlan free_plan = free_planner.plan(req);
+    ASSERT_EQ(free_plan.status, YawPlan::Status::kOk);
+    double turned = 0.0;
+    for (double y : free_plan.layer_yaws_rad)
+      turned = std::max(turned, std::abs(angle_diff(y, req.yaw_rad)));
+    if (turned > deg_to_rad(10.0)) ++pulled;
   }
+  EXPECT_GE(pulled, 15);
 }
 
 TEST(YawPlanner, DijkstraAndDpGiveTheSameOptimum) {
