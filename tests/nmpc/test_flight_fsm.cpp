@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "earol/nmpc/flight_fsm.hpp"
 
@@ -159,9 +161,58 @@ FsmInput trigger(Driver& d, Guard guard) {
   return in;
 }
 
+/// The transitions the supervisor must have, written out here independently of the
+/// library's table (a row dropped from the table, or one the machine does not act on, fails).
+std::vector<Transition> expected_transitions() {
+  using M = FlightMode;
+  using G = Guard;
+  std::vector<Transition> rows;
+  const M airborne[] = {M::kTakeoff, M::kHover, M::kMission, M::kTrack, M::kSearch, M::kLand};
+  rows.push_back({M::kIdle, M::kFailsafe, G::kStateInvalid});
+  for (M m : airborne) rows.push_back({m, M::kFailsafe, G::kStateInvalid});
+  for (M m : airborne) rows.push_back({m, M::kFailsafe, G::kStateTimeout});
+  for (M m : {M::kMission, M::kTrack, M::kSearch})
+    rows.push_back({m, M::kFailsafe, G::kCommandTimeout});
+  for (M m : {M::kTakeoff, M::kMission, M::kTrack, M::kSearch})
+    rows.push_back({m, M::kHover, G::kOdometryLost});
+  rows.push_back({M::kHover, M::kLand, G::kLostTooLong});
+  for (M m : {M::kTakeoff, M::kHover, M::kMission, M::kTrack, M::kSearch})
+    rows.push_back({m, M::kLand, G::kLandRequested});
+  rows.push_back({M::kIdle, M::kTakeoff, G::kTakeoffRequested});
+  rows.push_back({M::kTakeoff, M::kHover, G::kTakeoffReached});
+  rows.push_back({M::kHover, M::kMission, G::kMissionRequested});
+  rows.push_back({M::kMission, M::kHover, G::kMissionComplete});
+  rows.push_back({M::kMission, M::kTrack, G::kTargetVisible});
+  rows.push_back({M::kTrack, M::kSearch, G::kTargetLost});
+  rows.push_back({M::kSearch, M::kTrack, G::kTargetVisible});
+  rows.push_back({M::kSearch, M::kMission, G::kSearchTimeout});
+  rows.push_back({M::kLand, M::kIdle, G::kLanded});
+  rows.push_back({M::kFailsafe, M::kIdle, G::kLanded});
+  return rows;
+}
+
+std::string describe(const Transition& row) {
+  return std::string(to_string(row.from)) + " -> " + to_string(row.to) + " on " +
+         to_string(row.guard);
+}
+
 TEST(FlightFsm, EveryRowOfTheTableFires) {
+  const std::vector<Transition> expected = expected_transitions();
+  ASSERT_EQ(expected.size(), 36u);
+  // The library's table holds exactly the expected rows, each (from, guard) once.
+  std::set<std::string> expected_rows, table_rows;
   std::set<std::pair<int, int>> covered;
+  for (const Transition& row : expected) expected_rows.insert(describe(row));
   for (const Transition& row : FlightFsm::table()) {
+    table_rows.insert(describe(row));
+    EXPECT_TRUE(covered.insert({static_cast<int>(row.from), static_cast<int>(row.guard)}).second)
+        << "duplicate (from, guard) row: " << describe(row);
+    EXPECT_EQ(expected_rows.count(describe(row)), 1u) << "unexpected row " << describe(row);
+  }
+  for (const std::string& row : expected_rows)
+    EXPECT_EQ(table_rows.count(row), 1u) << "missing row " << row;
+  // Each expected transition fires on the machine itself.
+  for (const Transition& row : expected) {
     Driver d;
     d.go_to(row.from);
     d.t += 0.05;
@@ -170,13 +221,10 @@ TEST(FlightFsm, EveryRowOfTheTableFires) {
     EXPECT_FALSE(stay.changed) << to_string(row.from) << " left on nominal input via "
                                << to_string(stay.reason);
     const FsmOutput out = d.step(trigger(d, row.guard));
-    EXPECT_TRUE(out.changed) << to_string(row.from) << " -> " << to_string(row.to);
-    EXPECT_EQ(out.mode, row.to) << "from " << to_string(row.from) << " on " << to_string(row.guard)
-                                << " went to " << to_string(out.mode);
-    EXPECT_EQ(out.reason, row.guard);
-    covered.insert({static_cast<int>(row.from), static_cast<int>(row.guard)});
+    EXPECT_TRUE(out.changed) << describe(row);
+    EXPECT_EQ(out.mode, row.to) << describe(row) << " went to " << to_string(out.mode);
+    EXPECT_EQ(out.reason, row.guard) << describe(row);
   }
-  EXPECT_EQ(covered.size(), FlightFsm::table().size()) << "duplicate (from, guard) rows";
 }
 
 TEST(FlightFsm, NanStateGoesToFailsafeFromEveryMode) {
