@@ -15,6 +15,10 @@ function(earol_target_defaults target)
   if(EAROL_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${EAROL_SANITIZE} -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=${EAROL_SANITIZE})
+    if(EAROL_SANITIZE MATCHES "undefined")
+      # Undefined behaviour stops the program (a failed test), not a line in its log.
+      target_compile_options(${target} PRIVATE -fno-sanitize-recover=undefined)
+    endif()
   endif()
 endfunction()
 

@@ -18,7 +18,7 @@ namespace {
 
 NavState random_state(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  auto v3 = [&](double s) { return Vec3(n(rng), n(rng), n(rng)) * s; };
+  auto v3 = [&](double s) -> Vec3 { return Vec3(n(rng), n(rng), n(rng)) * s; };
   NavState x;
   x.p_world_imu = v3(3.0);
   x.R_world_imu = so3::exp(v3(1.0));

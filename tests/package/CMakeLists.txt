@@ -2,9 +2,15 @@
 # uses find_package(earol REQUIRED COMPONENTS core io).
 add_test(NAME package_install
   COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CMAKE_CURRENT_BINARY_DIR}/prefix)
+# Libraries built with sanitizers need the consumer linked with the same runtime.
+set(_earol_consumer_flags "")
+if(EAROL_SANITIZE)
+  set(_earol_consumer_flags "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${EAROL_SANITIZE}")
+endif()
 add_test(NAME package_consumer_configure
   COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer -B ${CMAKE_CURRENT_BINARY_DIR}/consumer
-          -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
+          -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+          ${_earol_consumer_flags})
 add_test(NAME package_consumer_build
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_CURRENT_BINARY_DIR}/consumer)
 add_test(NAME package_consumer_run COMMAND ${CMAKE_CURRENT_BINARY_DIR}/consumer/consumer)

@@ -1214,7 +1214,7 @@ RingDetectionResult RingDetector::detect(const std::vector<Eigen::Vector3d>& poi
   auto cell_key = [&](const Eigen::Vector3d& p) {
     const std::int64_t ix = static_cast<std::int64_t>(std::floor(p.x() / c.ground_cell_m));
     const std::int64_t iy = static_cast<std::int64_t>(std::floor(p.y() / c.ground_cell_m));
-    return (ix << 32) ^ (iy & 0xffffffff);
+    return static_cast<std::int64_t>((std::uint64_t(ix) << 32) ^ (std::uint64_t(iy) & 0xffffffffu));
   };
   std::unordered_map<std::int64_t, double> lowest;
   lowest.reserve(kept.size() / 4 + 1);
