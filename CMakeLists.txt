@@ -14,6 +14,7 @@ option(EAROL_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ${PROJECT_IS_
 option(EAROL_BUILD_APPS "Build the earol command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(EAROL_SHARED_LIBS "Build the earol libraries as shared libraries" ON)
 set(EAROL_SANITIZE "" CACHE STRING "Sanitizers for earol targets, e.g. address,undefined")
+option(EAROL_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(PROJECT_IS_TOP_LEVEL)
   find_program(EAROL_CCACHE ccache)
@@ -50,6 +51,9 @@ if(EAROL_BUILD_TESTS)
 endif()
 if(EAROL_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(EAROL_BUILD_FUZZERS AND NOT EAROL_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)  # with the tests, tests/CMakeLists.txt adds it
 endif()
 
 earol_install_package()

@@ -25,6 +25,7 @@ packages=(
   robin-map-dev                     # open-addressing hash map of the voxel maps
   libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev   # ROS 2 bags: rosbag2 .db3 (SQLite), MCAP chunks (zstd, lz4), CRC32 (zlib)
   libceres-dev                      # pose-graph optimisation of the relocalization
+  clang-14 libfuzzer-14-dev         # fuzzing the file readers (scripts/fuzz.sh, CI)
 )
 
 missing=()

@@ -13,6 +13,8 @@ if(TARGET earol_deps::rosbag)
 endif()
 earol_add_test(test_io_lio_yaml MODULE io SOURCES test_lio_yaml.cpp LIBS earol::io)
 earol_add_test(test_io_ros1_results MODULE io SOURCES test_ros1_results.cpp LIBS earol::io)
+# The fuzz corpus and the inputs fuzzing once crashed on (tests/fuzz/), replayed (~1 s).
+earol_add_test(test_io_fuzz_inputs MODULE io SOURCES test_fuzz_inputs.cpp LIBS earol::io)
 # ROS 2 recordings: files from the test-side writer (ros2_bag_tool.py), chunks compressed here
 # with Debian's zstd and lz4 as independent encoders.
 earol_add_test(test_io_ros2_bag MODULE io SOURCES test_ros2_bag.cpp

@@ -83,6 +83,7 @@ TEST(SiteMapFile, SaveLoadGivesTheSameMapAndGraph) {
   }
   EXPECT_EQ(b.points_world, a.points_world);
   EXPECT_EQ(b.views_world, a.views_world);
+  ASSERT_EQ(a.edges.size(), 6u);  // five odometry edges and the loop closure
   ASSERT_EQ(b.edges.size(), a.edges.size());
   for (std::size_t k = 0; k < a.edges.size(); ++k) {
     EXPECT_EQ(b.edges[k].from, a.edges[k].from);
@@ -101,7 +102,8 @@ TEST(SiteMapFile, SaveLoadGivesTheSameMapAndGraph) {
   // Searches over the loaded keyframes answer as over the saved ones.
   const auto qa = a.keyframes.nearest_spherical_harmonic(a.keyframes[2].sh, 3);
   const auto qb = b.keyframes.nearest_spherical_harmonic(a.keyframes[2].sh, 3);
-  ASSERT_EQ(qa.size(), qb.size());
+  ASSERT_EQ(qa.size(), 3u);  // six keyframes: the three nearest
+  ASSERT_EQ(qb.size(), qa.size());
   for (std::size_t i = 0; i < qa.size(); ++i) EXPECT_EQ(qa[i].index, qb[i].index);
   std::filesystem::remove_all(dir);
 }

@@ -99,7 +99,9 @@ TEST(DualLayerMap, CoarseSummariesEqualDirectComputation) {
   }
   EXPECT_EQ(total, active_expected);
   // The fine layer holds only active points too.
-  for (const auto& p : map.fine().points()) EXPECT_LT(std::abs(p.y() + 3.0), 25.0 + 1e-9);
+  const auto fine_points = map.fine().points();
+  ASSERT_FALSE(fine_points.empty());
+  for (const auto& p : fine_points) EXPECT_LT(std::abs(p.y() + 3.0), 25.0 + 1e-9);
 }
 
 TEST(DualLayerMap, FallsBackToTheCoarsePlaneWhereTheFineLayerIsSparse) {

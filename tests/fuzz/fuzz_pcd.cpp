@@ -1,0 +1,7 @@
+// libFuzzer target: earol::fuzz::pcd (tests/fuzz/fuzz_entries.hpp).
+#include "fuzz_entries.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  earol::fuzz::pcd(data, size);
+  return 0;
+}
