@@ -4,7 +4,10 @@
 // seeds are well-formed files, so they also read without error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -78,6 +81,82 @@ TEST(FuzzInputs, SeedsAreValidFiles) {
   EXPECT_EQ(scans, 2u);
   EXPECT_FALSE(report.truncated) << report.stop_reason;
 #endif
+}
+
+// The inputs fuzzing found, each with the error it now gives.
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const earol::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FuzzInputs, BagWhoseIndexClaimsAHugeRecordIsReadSequentially) {
+#ifdef EAROL_HAVE_ROSBAG
+  // The index_pos of the bag header points at a record header claiming ~2.3 GB: librosbag
+  // allocated it. The layout check sends the file to the sequential reader instead.
+  const std::string path = (fuzz_dir() / "regressions" / "bag" / "rosbag_index_header_4gb.bag").string();
+  const auto reader = earol::io::open_bag(path);
+  EXPECT_NO_THROW(reader->topics());
+  EXPECT_FALSE(reader->message_count({"/livox/imu"}).has_value());
+  const earol::io::BagReadOutcome out = reader->read({"/livox/imu"}, [](const earol::io::BagMessage&) {});
+  EXPECT_TRUE(out.truncated);
+  EXPECT_NE(out.stop_reason.find("bag damaged"), std::string::npos) << out.stop_reason;
+#else
+  GTEST_SKIP() << "built without librosbag";
+#endif
+}
+
+TEST(FuzzInputs, BagWithADamagedIndexIsReadSequentiallyToTheEnd) {
+#ifdef EAROL_HAVE_ROSBAG
+  // The seed bag with its header's index_pos moved 3 bytes into the first index record: the
+  // layout check refuses it to librosbag and the sequential reader delivers every message
+  // (it used to drift 4 bytes per record and stop before the last ones).
+  std::vector<std::uint8_t> b = bytes_of(fuzz_dir() / "corpus" / "bag" / "imu_livox_pose.bag");
+  const std::string key = "index_pos=";
+  const auto it = std::search(b.begin(), b.end(), key.begin(), key.end());
+  ASSERT_NE(it, b.end());
+  std::uint64_t index_pos = 0;
+  std::memcpy(&index_pos, &*(it + static_cast<std::ptrdiff_t>(key.size())), 8);
+  index_pos += 3;
+  std::memcpy(&*(it + static_cast<std::ptrdiff_t>(key.size())), &index_pos, 8);
+  const std::string path = earol::fuzz::scratch_file(b.data(), b.size(), ".bag");
+  std::size_t imu = 0, scans = 0;
+  const auto report = earol::io::read_bag(
+      path, earol::io::BagSourceConfig{}, [&](const earol::ImuSample&) { ++imu; },
+      [&](const earol::LidarScan&) { ++scans; });
+  EXPECT_EQ(imu, 20u);
+  EXPECT_EQ(scans, 2u);
+  EXPECT_TRUE(report.truncated);
+  EXPECT_NE(report.stop_reason.find("is not the start of the index"), std::string::npos)
+      << report.stop_reason;
+  EXPECT_NE(report.stop_reason.find("read sequentially: to the end of the file"), std::string::npos)
+      << report.stop_reason;
+#else
+  GTEST_SKIP() << "built without librosbag";
+#endif
+}
+
+TEST(FuzzInputs, YamlKeyThatIsAMappingIsAConfigError) {
+  // "? filter_size_map: 0.15" makes a mapping the key of `mapping:`; yaml-cpp threw
+  // TypedBadConversion out of load_lio_config.
+  const std::string path =
+      (fuzz_dir() / "regressions" / "config_yaml" / "mapping_key_is_a_mapping.yaml").string();
+  const std::string what = error_of([&] { earol::io::load_lio_config(path, {}); });
+  EXPECT_NE(what.find("a key is a mapping, not a name"), std::string::npos) << what;
+  EXPECT_NE(what.find(path + ":"), std::string::npos) << what;
+  EXPECT_THROW(earol::io::YamlReader::from_string("? [a, b]\n: 1\n", "inline").finish(),
+               earol::io::ConfigError);
+}
+
+TEST(FuzzInputs, PcdCoordinateOfThreeBytesIsAnError) {
+  // "SIZE 3 ..." for x: PCL copied 4 bytes per coordinate and read past the data.
+  const std::string path = (fuzz_dir() / "regressions" / "pcd" / "x_field_of_3_bytes.pcd").string();
+  const std::string what = error_of([&] { earol::io::read_pcd_points(path); });
+  EXPECT_NE(what.find("must be a 4-byte float"), std::string::npos) << what;
 }
 
 }  // namespace

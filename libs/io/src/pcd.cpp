@@ -6,6 +6,7 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
@@ -103,11 +104,23 @@ std::vector<Eigen::Vector3f> read_pcd_points(const std::string& path) {
               "cannot read PCD '" << path << "': malformed or truncated (PCL error " << rc << ")");
   bool has_x = false, has_y = false, has_z = false;
   for (const auto& f : blob.fields) {
+    const bool coordinate = f.name == "x" || f.name == "y" || f.name == "z";
+    if (!coordinate) continue;
+    // PCL copies 4 bytes per coordinate wherever the header puts it: a field declared with
+    // another size, or one past the end of the point, would read outside the data.
+    EAROL_CHECK(f.datatype == pcl::PCLPointField::FLOAT32 && f.count >= 1 &&
+                    std::uint64_t{f.offset} + 4 <= blob.point_step,
+                "PCD '" << path << "': field " << f.name
+                        << " must be a 4-byte float (SIZE 4 TYPE F) inside the point");
     has_x |= f.name == "x";
     has_y |= f.name == "y";
     has_z |= f.name == "z";
   }
   EAROL_CHECK(has_x && has_y && has_z, "PCD '" << path << "' has no x, y, z fields");
+  EAROL_CHECK(blob.data.size() >= static_cast<std::uintmax_t>(blob.width) * blob.height *
+                                      blob.point_step &&
+                  std::uint64_t{blob.row_step} * blob.height <= blob.data.size(),
+              "PCD '" << path << "': the data holds fewer bytes than WIDTH x HEIGHT points");
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::fromPCLPointCloud2(blob, cloud);
   std::vector<Eigen::Vector3f> points;

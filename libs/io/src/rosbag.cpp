@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "bag_formats.hpp"
 #include "earol/core/error.hpp"
@@ -311,7 +312,7 @@ class SequentialScanner {
           in.seekg(static_cast<std::streamoff>(data_len), std::ios::cur);
         }
       }
-      pos = data_pos + 4 + data_len;
+      pos = data_pos + data_len;  // data_pos is past both length fields
     }
     return out;
   }
@@ -430,6 +431,85 @@ class SequentialScanner {
   std::int64_t last_time_ns_ = 0;
 };
 
+// ---- the layout check before librosbag --------------------------------------------------------
+
+// librosbag trusts every length and offset it reads: one damaged byte can make it allocate
+// gigabytes or read a record from the middle of another. Before it opens a bag, every record
+// from the bag header to the end must fit in the file, the header's index_pos and each chunk
+// info's chunk_pos must name a record of the right kind, and a chunk's uncompressed size must
+// be plausible. Returns where and why the layout is damaged, or "" when librosbag may read it.
+std::string damaged_layout(const std::string& path) {
+  constexpr std::uint8_t kOpBagHeader = 0x03, kOpChunkInfo = 0x06;
+  constexpr std::uint32_t kMaxChunkSize = 1u << 30;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot open the file";
+  in.seekg(0, std::ios::end);
+  const std::uint64_t file_size = static_cast<std::uint64_t>(in.tellg());
+  std::map<std::uint64_t, std::uint8_t> op_at;  // record start -> op
+  std::vector<std::uint64_t> chunk_positions;
+  std::uint64_t index_pos = 0;
+  bool have_bag_header = false;
+  std::vector<std::uint8_t> header;
+  Fields fields;
+  std::uint64_t pos = kMagicSize;
+  while (pos < file_size) {
+    const std::string at = " at byte " + std::to_string(pos);
+    std::uint32_t header_len = 0, data_len = 0;
+    in.seekg(static_cast<std::streamoff>(pos));
+    if (file_size - pos < 4 || !in.read(reinterpret_cast<char*>(&header_len), 4) ||
+        header_len > file_size - pos - 4) {
+      return "record header" + at + " runs past the end of the file";
+    }
+    header.resize(header_len);
+    in.read(reinterpret_cast<char*>(header.data()), header_len);
+    if (!in || !parse_fields(header.data(), header_len, fields)) {
+      return "malformed record header" + at;
+    }
+    const std::uint64_t data_pos = pos + 8 + header_len;  // after both length fields
+    if (data_pos > file_size || !in.read(reinterpret_cast<char*>(&data_len), 4) ||
+        data_len > file_size - data_pos) {
+      return "record data" + at + " runs past the end of the file";
+    }
+    std::uint8_t op = 0;
+    if (!field_as(fields, "op", op)) return "record" + at + " has no op";
+    op_at[pos] = op;
+    if (op == kOpBagHeader) {
+      if (have_bag_header || !field_as(fields, "index_pos", index_pos)) {
+        return "bad bag header record" + at;
+      }
+      have_bag_header = true;
+    } else if (op == kOpChunk) {
+      std::uint32_t size = 0;
+      const auto compression = fields.find("compression");
+      if (!field_as(fields, "size", size) || compression == fields.end()) {
+        return "chunk" + at + " without size or compression";
+      }
+      if ((compression->second == "none" && size != data_len) || size > kMaxChunkSize) {
+        return "chunk" + at + " claims " + std::to_string(size) + " bytes uncompressed for " +
+               std::to_string(data_len) + " stored";
+      }
+    } else if (op == kOpChunkInfo) {
+      std::uint64_t chunk_pos = 0;
+      if (!field_as(fields, "chunk_pos", chunk_pos)) return "chunk info" + at + " has no chunk_pos";
+      chunk_positions.push_back(chunk_pos);
+    }
+    pos = data_pos + data_len;
+  }
+  if (!have_bag_header) return "no bag header record";
+  if (index_pos == 0) return "";  // not indexed: librosbag says so itself
+  const auto index = op_at.find(index_pos);
+  if (index == op_at.end() || index->second == kOpBagHeader || index->second == kOpChunk) {
+    return "index_pos " + std::to_string(index_pos) + " is not the start of the index";
+  }
+  for (const std::uint64_t chunk_pos : chunk_positions) {
+    const auto chunk = op_at.find(chunk_pos);
+    if (chunk == op_at.end() || chunk->second != kOpChunk) {
+      return "chunk_pos " + std::to_string(chunk_pos) + " of the index is not a chunk";
+    }
+  }
+  return "";
+}
+
 // ---- the reader ------------------------------------------------------------------------------
 
 class Ros1BagReader final : public BagReader {
@@ -438,6 +518,10 @@ class Ros1BagReader final : public BagReader {
     {
       std::ifstream probe(path, std::ios::binary);
       EAROL_CHECK(probe, "cannot open bag '" << path << "': no such file or not readable");
+    }
+    if (const std::string damage = damaged_layout(path); !damage.empty()) {
+      open_error_ = "bag damaged (" + damage + ")";
+      return;
     }
     try {
       bag_.open(path, rosbag::bagmode::Read);

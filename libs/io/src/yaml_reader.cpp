@@ -85,15 +85,24 @@ std::vector<YamlReader> YamlReader::children(const std::string& key) {
   return out;
 }
 
+std::string YamlReader::key_name(const YAML::Node& key) const {
+  // A YAML key may itself be a list or a mapping ("? [a, b]: 1"); config keys are names.
+  if (!key.IsScalar()) {
+    fail_at(key, (prefix_.empty() ? std::string("a key") : "a key of " + prefix_) +
+                     " is " + detail::describe(key) + ", not a name");
+  }
+  return key.Scalar();
+}
+
 std::vector<std::string> YamlReader::keys() const {
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(key_name(kv.first));
   return out;
 }
 
 void YamlReader::finish() const {
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = key_name(kv.first);
     if (!used_->count(key)) {
       YAML::Node key_node = kv.first;
       fail_at(key_node, "unknown key '" + qualified(key) + "'");

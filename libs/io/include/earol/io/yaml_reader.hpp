@@ -81,6 +81,8 @@ class YamlReader {
   YamlReader(YAML::Node node, std::string file, std::string prefix);
   std::string qualified(const std::string& key) const;
   [[noreturn]] void fail_at(const YAML::Node& node, const std::string& message) const;
+  /// The text of a mapping key; throws ConfigError for a key that is a list or a mapping.
+  std::string key_name(const YAML::Node& key) const;
   YAML::Node lookup(const std::string& key);
 
   YAML::Node node_;
