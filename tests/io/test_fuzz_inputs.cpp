@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/data_dir.hpp"
@@ -152,11 +153,24 @@ TEST(FuzzInputs, YamlKeyThatIsAMappingIsAConfigError) {
                earol::io::ConfigError);
 }
 
-TEST(FuzzInputs, PcdCoordinateOfThreeBytesIsAnError) {
-  // "SIZE 3 ..." for x: PCL copied 4 bytes per coordinate and read past the data.
-  const std::string path = (fuzz_dir() / "regressions" / "pcd" / "x_field_of_3_bytes.pcd").string();
-  const std::string what = error_of([&] { earol::io::read_pcd_points(path); });
-  EXPECT_NE(what.find("must be a 4-byte float"), std::string::npos) << what;
+TEST(FuzzInputs, PcdFieldsOfImpossibleSizesAreErrors) {
+  // "SIZE 3 ..." for x: PCL copied 4 bytes per coordinate and read past the data; "SIZE 5"
+  // with a garbled DATA line crashed PCL's reader. The header is checked before PCL reads.
+  const std::pair<const char*, const char*> cases[] = {
+      {"x_field_of_3_bytes.pcd", "field x must be a 4-byte float"},
+      {"unknown_data_and_5_byte_float.pcd", "has no x, y, z fields"}};
+  for (const auto& [name, expected] : cases) {
+    const std::string path = (fuzz_dir() / "regressions" / "pcd" / name).string();
+    const std::string what = error_of([&] { earol::io::read_pcd_points(path); });
+    EXPECT_NE(what.find(expected), std::string::npos) << what;
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+  }
+  // A double-precision cloud is refused by name rather than read as zeros.
+  const std::string doubles = (fs::temp_directory_path() / "earol_fuzz_doubles.pcd").string();
+  std::ofstream(doubles) << "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1 1 1\n"
+                            "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  const std::string what = error_of([&] { earol::io::read_pcd_points(doubles); });
+  EXPECT_NE(what.find("field x must be a 4-byte float"), std::string::npos) << what;
 }
 
 }  // namespace

@@ -29,6 +29,28 @@ class QuietPcl {
  private:
   pcl::console::VERBOSITY_LEVEL previous_;
 };
+// PCL trusts the header's field types and sizes: an unknown type crashes its reader, and it
+// copies 4 bytes per coordinate wherever the header puts it. Every field must be of a known
+// type, and x, y, z 4-byte floats inside the point.
+void check_fields(const pcl::PCLPointCloud2& blob, const std::string& path) {
+  bool has_x = false, has_y = false, has_z = false;
+  for (const auto& f : blob.fields) {
+    EAROL_CHECK(f.datatype >= pcl::PCLPointField::INT8 &&
+                    f.datatype <= pcl::PCLPointField::FLOAT64 && f.count >= 1,
+                "cannot read PCD '" << path << "': field '" << f.name
+                                    << "' has no valid SIZE, TYPE and COUNT");
+    if (f.name != "x" && f.name != "y" && f.name != "z") continue;
+    EAROL_CHECK(f.datatype == pcl::PCLPointField::FLOAT32 &&
+                    std::uint64_t{f.offset} + 4 <= blob.point_step,
+                "cannot read PCD '" << path << "': field " << f.name
+                                    << " must be a 4-byte float (SIZE 4 TYPE F) inside the point");
+    has_x |= f.name == "x";
+    has_y |= f.name == "y";
+    has_z |= f.name == "z";
+  }
+  EAROL_CHECK(has_x && has_y && has_z, "PCD '" << path << "' has no x, y, z fields");
+}
+
 }  // namespace
 
 void write_pcd(const std::string& path, const std::vector<Eigen::Vector3f>& points_world,
@@ -76,6 +98,7 @@ std::vector<Eigen::Vector3f> read_pcd_points(const std::string& path) {
     EAROL_CHECK(
         reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) == 0,
         "cannot read PCD '" << path << "': malformed header");
+    check_fields(blob, path);
     const std::uintmax_t file_size = std::filesystem::file_size(path);
     const std::uintmax_t points = static_cast<std::uintmax_t>(blob.width) * blob.height;
     EAROL_CHECK(points > 0, "PCD '" << path << "' holds no finite points (header says 0)");
@@ -102,21 +125,6 @@ std::vector<Eigen::Vector3f> read_pcd_points(const std::string& path) {
   }
   EAROL_CHECK(rc == 0,
               "cannot read PCD '" << path << "': malformed or truncated (PCL error " << rc << ")");
-  bool has_x = false, has_y = false, has_z = false;
-  for (const auto& f : blob.fields) {
-    const bool coordinate = f.name == "x" || f.name == "y" || f.name == "z";
-    if (!coordinate) continue;
-    // PCL copies 4 bytes per coordinate wherever the header puts it: a field declared with
-    // another size, or one past the end of the point, would read outside the data.
-    EAROL_CHECK(f.datatype == pcl::PCLPointField::FLOAT32 && f.count >= 1 &&
-                    std::uint64_t{f.offset} + 4 <= blob.point_step,
-                "PCD '" << path << "': field " << f.name
-                        << " must be a 4-byte float (SIZE 4 TYPE F) inside the point");
-    has_x |= f.name == "x";
-    has_y |= f.name == "y";
-    has_z |= f.name == "z";
-  }
-  EAROL_CHECK(has_x && has_y && has_z, "PCD '" << path << "' has no x, y, z fields");
   EAROL_CHECK(blob.data.size() >= static_cast<std::uintmax_t>(blob.width) * blob.height *
                                       blob.point_step &&
                   std::uint64_t{blob.row_step} * blob.height <= blob.data.size(),
