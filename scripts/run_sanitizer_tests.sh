@@ -15,6 +15,6 @@ cmake --build "$dir" -j "$jobs"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:detect_stack_use_after_return=0:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 cd "$dir"
-# Tests labelled `slow_under_sanitizer` take minutes with ASan and are left to the plain build.
+# A test labelled `slow_under_sanitizer` (none so far) would be left to the plain build.
 ctest --output-on-failure -j "$jobs" -LE slow_under_sanitizer "$@"
 echo "sanitizers: every unit test passed under address,undefined"
