@@ -451,6 +451,10 @@ std::string damaged_layout(const std::string& path) {
   bool have_bag_header = false;
   std::vector<std::uint8_t> header;
   Fields fields;
+  // A bag cut off while recording has no index yet: librosbag says so itself.
+  const auto cut_off = [&](const std::string& why) {
+    return have_bag_header && index_pos == 0 ? std::string() : why;
+  };
   std::uint64_t pos = kMagicSize;
   while (pos < file_size) {
     const std::string at = " at byte " + std::to_string(pos);
@@ -458,7 +462,7 @@ std::string damaged_layout(const std::string& path) {
     in.seekg(static_cast<std::streamoff>(pos));
     if (file_size - pos < 4 || !in.read(reinterpret_cast<char*>(&header_len), 4) ||
         header_len > file_size - pos - 4) {
-      return "record header" + at + " runs past the end of the file";
+      return cut_off("record header" + at + " runs past the end of the file");
     }
     header.resize(header_len);
     in.read(reinterpret_cast<char*>(header.data()), header_len);
@@ -468,7 +472,7 @@ std::string damaged_layout(const std::string& path) {
     const std::uint64_t data_pos = pos + 8 + header_len;  // after both length fields
     if (data_pos > file_size || !in.read(reinterpret_cast<char*>(&data_len), 4) ||
         data_len > file_size - data_pos) {
-      return "record data" + at + " runs past the end of the file";
+      return cut_off("record data" + at + " runs past the end of the file");
     }
     std::uint8_t op = 0;
     if (!field_as(fields, "op", op)) return "record" + at + " has no op";
