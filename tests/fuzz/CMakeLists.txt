@@ -1,10 +1,10 @@
 # Fuzzing of the readers that take untrusted files. The seed writer (tests/fuzz/make_corpus.sh)
-# is built with the tests; the libFuzzer targets only with EAROL_BUILD_FUZZERS and clang
+# is built on demand; the libFuzzer targets only with EAROL_BUILD_FUZZERS and clang
 # (scripts/fuzz.sh builds them into build-fuzz/ and runs each on tests/fuzz/corpus/<target>/).
 if(NOT TARGET earol::io)
   return()
 endif()
-add_executable(fuzz_make_corpus make_corpus.cpp)
+add_executable(fuzz_make_corpus EXCLUDE_FROM_ALL make_corpus.cpp)
 earol_target_defaults(fuzz_make_corpus)
 target_link_libraries(fuzz_make_corpus PRIVATE earol::io)
 set_target_properties(fuzz_make_corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Regenerate the seed corpus of every fuzz target in tests/fuzz/corpus/ (small files, committed):
 # bags, PCD and TUM files from earol's own writers (fuzz_make_corpus), YAML seeds from config/.
-#   tests/fuzz/make_corpus.sh <build dir with fuzz_make_corpus, default build-fuzz>
+#   tests/fuzz/make_corpus.sh <configured build dir, default build>
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-build=${1:-build-fuzz}
+build=${1:-build}
 out=tests/fuzz/corpus
+cmake --build "$build" --target fuzz_make_corpus >/dev/null
 rm -rf "$out"
 "$build/fuzz/fuzz_make_corpus" "$out"
 { printf '# timestamp tx ty tz qx qy qz qw\r\n\n'; cat "$out/tum/poses.tum"; } > "$out/tum/commented.tum"
