@@ -24,8 +24,7 @@ namespace earol::fuzz {
 /// The readers that take a path get the bytes through a per-process scratch file.
 inline std::string scratch_file(const std::uint8_t* data, std::size_t size, const char* ext) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  const std::string path =
-      (dir / ("earol_fuzz_" + std::to_string(::getpid()) + ext)).string();
+  const std::string path = (dir / ("earol_fuzz_" + std::to_string(::getpid()) + ext)).string();
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
@@ -33,8 +32,8 @@ inline std::string scratch_file(const std::uint8_t* data, std::size_t size, cons
 
 /// An empty folder, so that relative paths in a world file resolve to nothing.
 inline std::string scratch_dir() {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("earol_fuzz_dir_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("earol_fuzz_dir_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir.string();
 }

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <utility>
@@ -69,15 +69,16 @@ TEST(FuzzInputs, SeedsAreValidFiles) {
     EXPECT_EQ(earol::io::read_tum(p.string()).size(), 5u) << p;
   for (const fs::path& p : files_in(corpus / "world_yaml"))
     EXPECT_NO_THROW(earol::io::load_world_yaml(p.string())) << p;
-  EXPECT_NO_THROW(earol::io::load_vehicle_config((corpus / "config_yaml" / "platform.yaml").string()));
+  EXPECT_NO_THROW(
+      earol::io::load_vehicle_config((corpus / "config_yaml" / "platform.yaml").string()));
   for (const char* f : {"mid360_tilted.yaml", "mid360_upright.yaml", "fastlio_baseline.yaml"})
     EXPECT_NO_THROW(earol::io::load_lio_config((corpus / "config_yaml" / f).string(), {})) << f;
 #ifdef EAROL_HAVE_ROSBAG
   earol::io::BagSourceConfig config;
   std::size_t imu = 0, scans = 0;
-  const auto report = earol::io::read_bag(
-      (corpus / "bag" / "imu_livox_pose.bag").string(), config,
-      [&](const earol::ImuSample&) { ++imu; }, [&](const earol::LidarScan&) { ++scans; });
+  const auto report = earol::io::read_bag((corpus / "bag" / "imu_livox_pose.bag").string(), config,
+                                          [&](const earol::ImuSample&) { ++imu; },
+                                          [&](const earol::LidarScan&) { ++scans; });
   EXPECT_EQ(imu, 20u);
   EXPECT_EQ(scans, 2u);
   EXPECT_FALSE(report.truncated) << report.stop_reason;
@@ -99,11 +100,13 @@ TEST(FuzzInputs, BagWhoseIndexClaimsAHugeRecordIsReadSequentially) {
 #ifdef EAROL_HAVE_ROSBAG
   // The index_pos of the bag header points at a record header claiming ~2.3 GB: librosbag
   // allocated it. The layout check sends the file to the sequential reader instead.
-  const std::string path = (fuzz_dir() / "regressions" / "bag" / "rosbag_index_header_4gb.bag").string();
+  const std::string path =
+      (fuzz_dir() / "regressions" / "bag" / "rosbag_index_header_4gb.bag").string();
   const auto reader = earol::io::open_bag(path);
   EXPECT_NO_THROW(reader->topics());
   EXPECT_FALSE(reader->message_count({"/livox/imu"}).has_value());
-  const earol::io::BagReadOutcome out = reader->read({"/livox/imu"}, [](const earol::io::BagMessage&) {});
+  const earol::io::BagReadOutcome out =
+      reader->read({"/livox/imu"}, [](const earol::io::BagMessage&) {});
   EXPECT_TRUE(out.truncated);
   EXPECT_NE(out.stop_reason.find("bag damaged"), std::string::npos) << out.stop_reason;
 #else

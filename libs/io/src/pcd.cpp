@@ -40,10 +40,10 @@ void check_fields(const pcl::PCLPointCloud2& blob, const std::string& path) {
                 "cannot read PCD '" << path << "': field '" << f.name
                                     << "' has no valid SIZE, TYPE and COUNT");
     if (f.name != "x" && f.name != "y" && f.name != "z") continue;
-    EAROL_CHECK(f.datatype == pcl::PCLPointField::FLOAT32 &&
-                    std::uint64_t{f.offset} + 4 <= blob.point_step,
-                "cannot read PCD '" << path << "': field " << f.name
-                                    << " must be a 4-byte float (SIZE 4 TYPE F) inside the point");
+    EAROL_CHECK(
+        f.datatype == pcl::PCLPointField::FLOAT32 && std::uint64_t{f.offset} + 4 <= blob.point_step,
+        "cannot read PCD '" << path << "': field " << f.name
+                            << " must be a 4-byte float (SIZE 4 TYPE F) inside the point");
     has_x |= f.name == "x";
     has_y |= f.name == "y";
     has_z |= f.name == "z";
@@ -125,10 +125,10 @@ std::vector<Eigen::Vector3f> read_pcd_points(const std::string& path) {
   }
   EAROL_CHECK(rc == 0,
               "cannot read PCD '" << path << "': malformed or truncated (PCL error " << rc << ")");
-  EAROL_CHECK(blob.data.size() >= static_cast<std::uintmax_t>(blob.width) * blob.height *
-                                      blob.point_step &&
-                  std::uint64_t{blob.row_step} * blob.height <= blob.data.size(),
-              "PCD '" << path << "': the data holds fewer bytes than WIDTH x HEIGHT points");
+  EAROL_CHECK(
+      blob.data.size() >= static_cast<std::uintmax_t>(blob.width) * blob.height * blob.point_step &&
+          std::uint64_t{blob.row_step} * blob.height <= blob.data.size(),
+      "PCD '" << path << "': the data holds fewer bytes than WIDTH x HEIGHT points");
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::fromPCLPointCloud2(blob, cloud);
   std::vector<Eigen::Vector3f> points;
