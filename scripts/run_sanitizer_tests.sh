@@ -15,6 +15,7 @@ cmake --build "$dir" -j "$jobs"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:detect_stack_use_after_return=0:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 cd "$dir"
-# A test labelled `slow_under_sanitizer` (none so far) would be left to the plain build.
-ctest --output-on-failure -j "$jobs" -LE slow_under_sanitizer "$@"
+# Left to the plain build: a test labelled `slow_under_sanitizer`, and the ring detector's
+# labelled-frame statistics (RingDetectorLabels: > 5 min under ASan, thousands of frames).
+ctest --output-on-failure -j "$jobs" -LE slow_under_sanitizer -E '^RingDetectorLabels\.' "$@"
 echo "sanitizers: every unit test passed under address,undefined"
