@@ -28,7 +28,7 @@ for t in $targets; do
   mkdir -p "$work" "$crashes"
   # New inputs go to build-fuzz/corpus/<target>/; the committed seeds stay as they are.
   if ! "$dir/fuzz/fuzz_$t" "$work" "tests/fuzz/corpus/$t" -max_total_time="$seconds" \
-       -max_len=65536 -rss_limit_mb=2048 -timeout=20 -artifact_prefix="$crashes/" \
+       -seed="${EAROL_FUZZ_SEED:-0}" -max_len=65536 -rss_limit_mb=2048 -timeout=20 -artifact_prefix="$crashes/" \
        -print_final_stats=1 > "$dir/fuzz_$t.log" 2>&1; then
     failed+=("$t")
     echo "fuzz: $t FAILED (input in $crashes/, log $dir/fuzz_$t.log):"

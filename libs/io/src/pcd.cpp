@@ -5,10 +5,13 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "earol/core/error.hpp"
 
@@ -49,6 +52,64 @@ void check_fields(const pcl::PCLPointCloud2& blob, const std::string& path) {
     has_z |= f.name == "z";
   }
   EAROL_CHECK(has_x && has_y && has_z, "PCD '" << path << "' has no x, y, z fields");
+}
+
+// PCL's readHeader sizes the cloud's data buffer from the header's WIDTH, HEIGHT and POINTS
+// before anything is read: a header that claimed 6.7·10^14 points made it allocate 16 PB. The
+// header is read here first, as leniently as PCL reads it (leading digits of a number, SIZE 4
+// and COUNT 1 where absent), and the declared data must fit the file: an uncompressed binary
+// point takes its size, an ASCII value at least two characters, a compressed (or unknown)
+// DATA at most 256 times the file.
+void check_declared_size(const std::string& path, std::uintmax_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line, data;
+  long double width = 0.0L, height = 1.0L, points = 0.0L;
+  std::size_t fields = 0;
+  std::vector<long double> sizes, counts;
+  const auto leading_number = [](const std::string& tok, long double& out) {
+    std::size_t n = 0;
+    while (n < tok.size() && tok[n] >= '0' && tok[n] <= '9') ++n;
+    if (n == 0) return false;
+    out = std::stold(tok.substr(0, std::min<std::size_t>(n, 30)));
+    return true;
+  };
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    std::istringstream ls(line);
+    std::string key, tok;
+    if (!(ls >> key)) continue;
+    long double v = 0.0L;
+    if (key == "FIELDS") {
+      while (ls >> tok) ++fields;
+    } else if (key == "SIZE" || key == "COUNT") {
+      std::vector<long double>& list = key == "SIZE" ? sizes : counts;
+      while (ls >> tok && leading_number(tok, v)) list.push_back(v);
+    } else if ((key == "WIDTH" || key == "HEIGHT" || key == "POINTS") && ls >> tok &&
+               leading_number(tok, v)) {
+      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
+    } else if (key == "DATA") {
+      ls >> data;
+      break;
+    }
+  }
+  long double point_step = 0.0L, values = 0.0L;
+  for (std::size_t f = 0; f < std::max({fields, sizes.size(), counts.size()}); ++f) {
+    const long double count = f < counts.size() ? counts[f] : 1.0L;
+    point_step += (f < sizes.size() ? sizes[f] : 4.0L) * count;
+    values += count;
+  }
+  if (point_step <= 0.0L) return;  // nothing declared: PCL's own checks refuse the file
+  const long double declared = std::max(points, width * height);
+  const long double size = static_cast<long double>(file_size);
+  const long double max_points =
+      data.rfind("ascii", 0) == 0 ? size / (2.0L * std::max(values, 1.0L))
+      : data.rfind("binary", 0) == 0 && data.rfind("binary_compressed", 0) != 0
+          ? size / point_step
+          : 256.0L * size / point_step;
+  EAROL_CHECK(declared <= max_points,
+              "cannot read PCD '" << path << "': the header declares "
+                                  << static_cast<double>(declared) << " points of "
+                                  << static_cast<double>(point_step) << " bytes, more than the "
+                                  << file_size << "-byte file can hold");
 }
 
 }  // namespace
@@ -95,6 +156,7 @@ std::vector<Eigen::Vector3f> read_pcd_points(const std::string& path) {
     Eigen::Quaternionf orientation;
     int version = 0, data_type = 0;
     unsigned int data_idx = 0;
+    check_declared_size(path, std::filesystem::file_size(path));
     EAROL_CHECK(
         reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) == 0,
         "cannot read PCD '" << path << "': malformed header");
