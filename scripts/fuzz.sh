@@ -6,6 +6,7 @@
 # A crash leaves its input in build-fuzz/crashes/<target>/ and fails the script: add it to
 # tests/fuzz/regressions/<target>/ (tests/io/test_fuzz_inputs.cpp replays it) with the fix.
 #   EAROL_FUZZ_SECONDS  per target [s]     EAROL_FUZZ_TARGETS  (default: all five)
+#   EAROL_FUZZ_SEED     libFuzzer's -seed (default 0: a new one per run)
 #   EAROL_JOBS          build jobs         CXX_FUZZ            (default: clang++-14)
 set -euo pipefail
 cd "$(dirname "$0")/.."
