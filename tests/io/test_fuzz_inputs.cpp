@@ -163,7 +163,9 @@ TEST(FuzzInputs, PcdFieldsOfImpossibleSizesAreErrors) {
       {"x_field_of_3_bytes.pcd", "field x must be a 4-byte float"},
       {"unknown_data_and_5_byte_float.pcd", "has no x, y, z fields"},
       // "POINTS 666660000000000..." with no SIZE: PCL's readHeader allocated 16 PB for it.
-      {"points_beyond_the_file.pcd", "more than the"}};
+      {"points_beyond_the_file.pcd", "more than the"},
+      // "POINTS777..." and "COUNT 1 7017777...": a point of 7·10^16 bytes.
+      {"count_beyond_the_file.pcd", "more than the"}};
   for (const auto& [name, expected] : cases) {
     const std::string path = (fuzz_dir() / "regressions" / "pcd" / name).string();
     const std::string what = error_of([&] { earol::io::read_pcd_points(path); });

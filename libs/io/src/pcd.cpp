@@ -77,6 +77,9 @@ void check_declared_size(const std::string& path, std::uintmax_t file_size) {
     std::istringstream ls(line);
     std::string key, tok;
     if (!(ls >> key)) continue;
+    // PCL matches a line by its first characters ("POINTS777" is a POINTS line).
+    for (const char* k : {"FIELDS", "SIZE", "COUNT", "WIDTH", "HEIGHT", "POINTS", "DATA"})
+      if (key.rfind(k, 0) == 0) key = k;
     long double v = 0.0L;
     if (key == "FIELDS") {
       while (ls >> tok) ++fields;
@@ -98,7 +101,8 @@ void check_declared_size(const std::string& path, std::uintmax_t file_size) {
     values += count;
   }
   if (point_step <= 0.0L) return;  // nothing declared: PCL's own checks refuse the file
-  const long double declared = std::max(points, width * height);
+  // At least one point: PCL sizes its buffer from POINTS even where WIDTH or HEIGHT say 0.
+  const long double declared = std::max({1.0L, points, width * height});
   const long double size = static_cast<long double>(file_size);
   const long double max_points =
       data.rfind("ascii", 0) == 0 ? size / (2.0L * std::max(values, 1.0L))
